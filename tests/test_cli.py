@@ -140,13 +140,14 @@ def test_json_matches_summary(capsys):
     assert inp["whisker"]["length_m"] == 1.0 and inp["whisker"]["EI0_Nm2"] == 1.0
 
 
-# a real failed solve: the rat whisker against a steep plate, past what the solver models
-FAILING = ("--whisker", "rat-C2", "--angle=-1.2", "--delta", "0.45L")
+# a real failed solve: rat A1 against a steep plate, where the path cycles between contact
+# regimes (see tests/test_errors.py)
+FAILING = ("--whisker", "rat-A1", "--angle=-0.95", "--delta", "0.3L")
 
 
 def _failing_message():
-    w = Whisker.rat("C2")
-    eq = press(w, Plate(-1.2), 0.45 * w.length)
+    w = Whisker.rat("A1")
+    eq = press(w, Plate(-0.95), 0.3 * w.length)
     assert not eq.success
     return eq.message
 

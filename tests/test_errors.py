@@ -103,14 +103,15 @@ def test_dead_load_bad_force():
 
 
 def test_failed_solve_says_why_and_carries_no_numbers():
-    # the rat whisker against a steep plate: past ~0.39 L its body contact would have to
-    # spread into a segment, which this solver does not model -- it must say so
-    w = Whisker.rat("C2")
-    eq = press(w, Plate(-1.2), 0.45 * w.length)
+    # rat A1 against a steep plate: past ~0.234 L the body contact emerging from its tip is lost
+    # again at once, and the path cycles between tip and tip + body contact (an open gap of the
+    # solver) -- it must say so
+    w = Whisker.rat("A1")
+    eq = press(w, Plate(-0.95), 0.3 * w.length)
     assert not eq.success
-    assert ("topology" in eq.message) or ("step size" in eq.message)
+    assert "events" in eq.message
     assert np.all(np.isnan(eq.base_force)) and math.isnan(eq.base_moment)
-    r = press_batch(w, -1.2, np.array([0.3, 0.45]) * w.length)
+    r = press_batch(w, -0.95, np.array([0.2, 0.3]) * w.length)
     assert r.success.tolist() == [True, False]
     assert np.isnan(r.base_force[1]).all()
 
@@ -128,11 +129,37 @@ def test_success_is_never_true_when_the_residual_exceeds_its_tolerance():
     sw = _sweep(w, st, np.array([0.3 * st.reach]), 1e-10)
     z = sw.z[0].copy()
     good = _equilibrium(
-        w, plate, st, z, int(sw.n_int[0]), bool(sw.has_tip[0]), 0, False, 0.0, [], 0.3, 1e-10, 51
+        w,
+        plate,
+        st,
+        z,
+        int(sw.n_int[0]),
+        bool(sw.has_tip[0]),
+        int(sw.seg[0]),
+        0,
+        False,
+        0.0,
+        [],
+        0.3,
+        1e-10,
+        51,
     )
     z[0] *= 1 + 1e-6
     bad = _equilibrium(
-        w, plate, st, z, int(sw.n_int[0]), bool(sw.has_tip[0]), 0, False, 0.0, [], 0.3, 1e-10, 51
+        w,
+        plate,
+        st,
+        z,
+        int(sw.n_int[0]),
+        bool(sw.has_tip[0]),
+        int(sw.seg[0]),
+        0,
+        False,
+        0.0,
+        [],
+        0.3,
+        1e-10,
+        51,
     )
     assert good.success and not bad.success
     assert "residual" in bad.message and bad.residual > residual_tolerance(1e-10)

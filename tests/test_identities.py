@@ -67,22 +67,36 @@ def _check(w, a, frac):
             <= 1e-8 * L
         )
     assert eq.residual <= residual_tolerance(DEFAULT_ATOL)
-    # the shape solves the ODE: integrate from the base with the reported wrench and forces
+    # the shape solves the ODE: integrate from the base with the reported wrench and forces; a flat
+    # segment is crossed along the plate (its load acts at its centre of pressure beyond it), and
+    # the curvature must vanish at both its ends (no point moment there)
     contacts = sorted(eq.contacts, key=lambda c: c.s)
 
-    def rhs(s, z):
-        x, y, phi = z
+    def moment(s, x, y):
         m = eq.base_moment
         for c in contacts:
             px, py = c.position if c.s < s else (x, y)
             m -= px * c.force[1] - py * c.force[0]
-        return [math.cos(phi), math.sin(phi), w.kappa0(s) + m / w.EI(s)]
+        return m
 
-    cuts = [0.0] + [c.s for c in contacts if c.s < L] + [L]
-    z = [0.0, 0.0, 0.0]
-    for s0, s1 in zip(cuts[:-1], cuts[1:], strict=False):
-        if s1 > s0:
-            z = solve_ivp(rhs, [s0, s1], z, rtol=1e-10, atol=1e-13 * L, method="DOP853").y[:, -1]
+    def rhs(s, z):
+        x, y, phi = z
+        return [math.cos(phi), math.sin(phi), w.kappa0(s) + moment(s, x, y) / w.EI(s)]
+
+    z, s0 = np.zeros(3), 0.0
+    for c in contacts:
+        if c.s > s0:
+            z = solve_ivp(rhs, [s0, c.s], z, rtol=1e-10, atol=1e-13 * L, method="DOP853").y[:, -1]
+        s0 = c.s
+        if c.kind == "segment" and c.interval[1] < L:
+            s1, s2 = c.interval
+            k0L = abs(w.kappa0(s1)) * L
+            assert abs(w.kappa0(s1) + moment(s1 * (1 - 1e-15), *z[:2]) / w.EI(s1)) * L <= 1e-6 * max(k0L, 1)
+            z = z + np.array([(s2 - s1) * math.cos(z[2]), (s2 - s1) * math.sin(z[2]), 0.0])
+            assert abs(w.kappa0(s2) + moment(s2 * (1 + 1e-15), *z[:2]) / w.EI(s2)) * L <= 1e-6 * max(k0L, 1)
+            s0 = s2
+    if s0 < L:
+        z = solve_ivp(rhs, [s0, L], z, rtol=1e-10, atol=1e-13 * L, method="DOP853").y[:, -1]
     assert abs(z[0] - eq.x[-1]) <= 1e-6 * L and abs(z[1] - eq.y[-1]) <= 1e-6 * L
     return eq
 

@@ -545,7 +545,7 @@ class KernelProblem:
         self.n_int, self.has_tip = int(n_int), bool(has_tip)
         self.atol = float(atol)
         self.hmax = float(hmax)
-        self.nz = elastica.nz_of(self.n_int, self.has_tip, self.mode)
+        self.nz = elastica.nz_of(self.n_int, self.has_tip, -1, self.mode)
         self.ipar = self.nz - 1
         self.W = elastica._work()
         self._z = np.zeros(elastica.MAXZ)
@@ -578,6 +578,7 @@ class KernelProblem:
             self.mode,
             self.n_int,
             self.has_tip,
+            -1,
             z,
             self.W,
             bool(adapt),
@@ -641,7 +642,7 @@ class KernelProblem:
         z = np.zeros(elastica.MAXZ)
         z[: self.nz] = u
         rec, *_ = elastica.dense_shape(
-            self.geo, self.ca, self.sa, self.c0, self.mode, self.n_int, self.has_tip, z, self.atol, n
+            self.geo, self.ca, self.sa, self.c0, self.mode, self.n_int, self.has_tip, -1, z, self.atol, n
         )
         return rec[:, 0], rec[:, 1], rec[:, 2], rec[:, 3]
 
@@ -1007,14 +1008,11 @@ def loading_path(whisker: Whisker, plate: Plate, deltas, *, atol: float = 1e-12)
             good[i:] = False
             break
         z = sw.z[k]
-        ni, ht = int(sw.n_int[k]), bool(sw.has_tip[k])
-        m0, ps, ss, ptip, _ = solve._forces(z, ni, ht)
-        P = float(ps.sum() + ptip)
-        force[i] = P * nrm * Fs
-        moment[i] = m0 * Ms
+        fz = solve._forces(z, int(sw.n_int[k]), bool(sw.has_tip[k]), int(sw.seg[k]))
+        force[i] = fz.total * nrm * Fs
+        moment[i] = fz.m0 * Ms
         regime[i] = REGIMES[int(sw.regime[k])]
-        if sw.regime[k] == 3:
-            blen[i] = (1.0 - ss[0]) * L
+        blen[i] = fz.flat_length(int(sw.regime[k])) * L
         tip[i] = sw.tip_angle[k]
     for name, lam, desc in sw.events:
         tE = math.nan

@@ -50,15 +50,15 @@ MAXST = 400  # steps per segment; the mesh array stores the count in its last co
 
 _FM = {"contract", "arcp", "reassoc"}  # fast math without assuming finite values
 MAXI = 3  # interior contacts supported at once
-MAXZ = 2 * MAXI + 3  # m0, p_int, p_tip, s_int, lam
+MAXZ = 2 * MAXI + 4  # m0, p_int, p_tip, s_int, the segment's far end, lam
 
 # modes
 RIGID = 0
 DEAD = 1
 
-# diag slots
-D_GMIN, D_SGMIN, D_GPTIP, D_PHI1, D_X1, D_Y1, D_DISTAL, D_TIPFREE = range(8)
-NDIAG = 8
+# diag slots; D_GPP + i holds g'' = n . dt/ds at interior contact i (>= 0: the rod curves away)
+D_GMIN, D_SGMIN, D_GPTIP, D_PHI1, D_X1, D_Y1, D_DISTAL, D_TIPFREE, D_P1, D_P2, D_QMIN, D_GPP = range(12)
+NDIAG = D_GPP + MAXI
 
 EPS_TIP = 2e-3  # where a body contact emerging from the tip is first placed (units of L)
 PEN_TOL = 1e-10  # penetration tolerance (units of L)
@@ -72,16 +72,19 @@ ST_EVENTS = 3
 ST_TOPOLOGY = 4
 ST_REACH = 5
 ST_MAXSTEPS = 6
+ST_SEGMENT = 7
 
 STATUS_MESSAGES = {
     OK: "converged",
     ST_NEWTON: "Newton iteration did not converge",
     ST_STEP: "continuation step size fell below its minimum (no equilibrium nearby on the branch)",
     ST_EVENTS: "too many contact events on the path",
-    ST_TOPOLOGY: "contact topology not supported: a body contact spreading into a flat segment held by "
-    "distributed pressure (curved whisker curling into the plate), or more than three contacts",
+    ST_TOPOLOGY: "contact topology not supported: more than three contacts, a second flat segment, or a "
+    "contact spreading next to a flat segment",
     ST_REACH: "the branch left the admissible range (plate past the base)",
     ST_MAXSTEPS: "continuation step limit reached",
+    ST_SEGMENT: "a flat contact segment turned inadmissible (an end force or the pressure along it would "
+    "pull): the next contact change is not supported",
 }
 
 
@@ -141,6 +144,47 @@ def _profiles(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, sig):
     else:
         k0 = _hermite_tab(tab, 2, sig)
     return ir4, k0
+
+
+@njit(cache=True, inline="always")
+def _hermite_d(tab, col, sig):
+    """Value and first two derivatives of the cubic Hermite interpolant of :func:`_hermite_tab`."""
+    nt = tab.shape[0] - 1
+    u = min(max(sig, 0.0), 1.0) * nt
+    j = min(int(u), nt - 1)
+    t = u - j
+    h = 1.0 / nt
+    v0, d0, v1, d1 = tab[j, col], h * tab[j, col + 1], tab[j + 1, col], h * tab[j + 1, col + 1]
+    t2 = t * t
+    val = (2.0 * t2 * t - 3.0 * t2 + 1.0) * v0 + (t2 * t - 2.0 * t2 + t) * d0
+    val += (3.0 * t2 - 2.0 * t2 * t) * v1 + (t2 * t - t2) * d1
+    der = (6.0 * t2 - 6.0 * t) * (v0 - v1) + (3.0 * t2 - 4.0 * t + 1.0) * d0 + (3.0 * t2 - 2.0 * t) * d1
+    dd = (12.0 * t - 6.0) * (v0 - v1) + (6.0 * t - 4.0) * d0 + (6.0 * t - 2.0) * d1
+    return val, der / h, dd / (h * h)
+
+
+@njit(cache=True)
+def _flat_moment(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, sig):
+    """``F = EI k0`` and its first two derivatives at ``sig``.
+
+    Where the rod lies flat on the plate its curvature is zero, so its bending
+    moment is ``-F``; the shear there is ``sign * F'`` and the pressure
+    ``-sign * F''`` (``sign = tau . t``).
+    """
+    if uni:
+        r, r1, r2 = 1.0, 0.0, 0.0
+    elif lin:
+        r, r1, r2 = 1.0 + (q - 1.0) * sig, q - 1.0, 0.0
+    else:
+        r, r1, r2 = _hermite_d(tab, 0, sig)
+    if icon:
+        k, k1, k2 = kcon, 0.0, 0.0
+    else:
+        k, k1, k2 = _hermite_d(tab, 2, sig)
+    e = r * r * r * r
+    e1 = 4.0 * r * r * r * r1
+    e2 = 12.0 * r * r * r1 * r1 + 4.0 * r * r * r * r2
+    return e * k, e1 * k + e * k1, e2 * k + 2.0 * e1 * k1 + e * k2
 
 
 # ----------------------------------------------------------------------------- integration
@@ -386,10 +430,81 @@ def _integrate(
 
 
 @njit(cache=True)
-def nz_of(n_int, has_tip, mode):
-    """Number of unknowns, the loading parameter included."""
+def nz_of(n_int, has_tip, seg, mode):
+    """Number of unknowns, the loading parameter included.
+
+    ``seg`` is the index of the interior contact that is a flat segment (its
+    far end is one more unknown), or -1.
+    """
     ntip = 1 if (has_tip and mode == RIGID) else 0
-    return 1 + n_int + ntip + n_int + 1
+    return 1 + n_int + ntip + n_int + (1 if seg >= 0 else 0) + 1
+
+
+@njit(cache=True)
+def _flat_segment(
+    geo, z, i, s_off, i_s2, r_seg, ns, nz, si, x, y, cp, sp, kap, tr, Cm, P, dCm, dP, tx, ty, R, J, Y, diag,
+    rec, nrec,
+):  # fmt: skip
+    """Carry the shooting state across the flat segment of interior contact ``i``.
+
+    On entry the state is at its near end ``si`` (``Cm, P`` and their
+    derivatives still include the segment's load ``z[1 + i]``).  Sets the
+    moment-continuity residual ``R[r_seg]`` and its Jacobian row, moves the
+    state (and its sensitivities) along the plate to the far end ``s2``,
+    records the end forces and the least pressure in ``diag`` (``D_P1``,
+    ``D_P2``, ``D_QMIN``; all >= 0 when admissible), and returns ``(s2, C,
+    P, nrec)`` for the span beyond, where ``C = -EI k0(s2) + P tau . r(s2)``.
+    """
+    rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab = geo
+    s2 = z[i_s2]
+    sg = 1.0 if tx * cp + ty * sp >= 0.0 else -1.0  # direction of the rod along the plate
+    F, F1, F2 = _flat_moment(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, si)
+    # moment continuity where the rod meets the plate: m(si-) = -EI k0(si), i.e. zero curvature
+    R[r_seg] = Cm - P * tr + F
+    for j in range(ns):
+        J[r_seg, j] = dCm[j] - dP[j] * tr - P * (tx * Y[3 + j] + ty * Y[3 + ns + j])
+    for j in range(ns, nz):
+        J[r_seg, j] = dCm[j] - dP[j] * tr
+    J[r_seg, s_off + i] += -P * (tx * cp + ty * sp) + F1
+    G, G1, G2 = _flat_moment(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, s2)
+    pa = P - z[1 + i]  # force beyond the segment
+    diag[D_P1] = P - sg * F1
+    diag[D_P2] = sg * G1 - pa
+    qmin = min(-sg * F2, -sg * G2)
+    for k in range(1, 8):
+        _f, _f1, f2 = _flat_moment(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, si + (s2 - si) * k / 8.0)
+        qmin = min(qmin, -sg * f2)
+    diag[D_QMIN] = qmin
+    # along the plate to s2 (phi unchanged): the end point r2 moves with si (through r(si) and
+    # the length) and with s2
+    b = s2 - si
+    Y[0] = x + b * sg * tx
+    Y[1] = y + b * sg * ty
+    tr2 = tx * Y[0] + ty * Y[1]
+    dP[1 + i] -= 1.0
+    if ns > 0:
+        Y[3 + s_off + i] += cp - sg * tx
+        Y[3 + ns + s_off + i] += sp - sg * ty
+        Y[3 + 2 * ns + s_off + i] += kap
+    for j in range(ns):
+        dCm[j] = dP[j] * tr2 + pa * (tx * Y[3 + j] + ty * Y[3 + ns + j])
+    for j in range(ns, nz):
+        dCm[j] = dP[j] * tr2
+    if ns > 0:
+        # moving s2 moves r2 along the plate (C changes by pa * sign - F'(s2)), and the span beyond
+        # starts later: its initial state shifts by d r2/ds2 - t = sign tau - t (zero at a solution)
+        dCm[i_s2] = pa * sg - G1
+        Y[3 + i_s2] = sg * tx - cp
+        Y[3 + ns + i_s2] = sg * ty - sp
+        Y[3 + 2 * ns + i_s2] = 0.0
+    if rec.shape[0] > 0:
+        rec[nrec, 0] = s2
+        rec[nrec, 1] = Y[0]
+        rec[nrec, 2] = Y[1]
+        rec[nrec, 3] = Y[2]
+        rec[nrec, 4] = 0.0
+        nrec += 1
+    return s2, -G + pa * tr2, pa, nrec
 
 
 @njit(cache=True)
@@ -401,6 +516,7 @@ def shoot(
     mode,
     n_int,
     has_tip,
+    seg,
     z,
     mesh,
     adapt,
@@ -420,15 +536,24 @@ def shoot(
 ):
     """Residuals ``R`` (nz-1) and Jacobian ``J`` ((nz-1) x nz) of a regime at ``z``.
 
+    Interior contact ``seg`` (if >= 0) is a flat segment from its ``s`` to the
+    unknown far end ``s2``: the rod lies on the plate there with zero
+    curvature, so its moment is ``-EI k0`` and the plate carries it by end
+    forces and a distributed pressure; its force unknown is their total.  Its
+    extra residual is the moment continuity where the segment begins (the
+    one at its far end holds by construction).
+
     The steps are adapted to ``atol`` (and stored in ``mesh``) if ``adapt``,
     else reused from ``mesh``.  Returns ``(ok, nrec)``: ``ok`` is False if the
     contact arc lengths are not ordered in ``(0, 1)`` or the integration
     failed; ``rec`` (rows > 0) records the shape at the nodes.
     """
     rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab = geo
-    nz = nz_of(n_int, has_tip, mode)
+    nz = nz_of(n_int, has_tip, seg, mode)
     tip_unknown = has_tip and mode == RIGID
     s_off = 1 + n_int + (1 if tip_unknown else 0)
+    i_s2 = s_off + n_int
+    r_seg = 1 + 2 * n_int + (1 if tip_unknown else 0)
     ilam = nz - 1
     nx = -ca
     ny = sa
@@ -444,6 +569,15 @@ def shoot(
         if not (si > prev and si < smax):
             return False, 0
         prev = si
+        if i == seg:
+            # a segment may shrink a little past zero length (an event the sweep resolves)
+            s2 = z[i_s2]
+            if not (s2 > si - 0.05 and s2 < smax):
+                return False, 0
+            prev = max(si, s2)
+    diag[D_P1] = 1e300
+    diag[D_P2] = 1e300
+    diag[D_QMIN] = 1e300
     # rigid loading: delta moves the plate, not the rod, so its sensitivity column is zero
     ns = (nz - 1 if mode == RIGID else nz) if sens else 0
     for k in range(3 + 3 * ns):
@@ -535,9 +669,16 @@ def shoot(
         J[2 + 2 * i, s_off + i] += dgp * kap
         if mode == RIGID:
             J[1 + 2 * i, ilam] -= ca
-        # the contact force leaves the resultant
+        diag[D_GPP + i] = dgp * kap
         pi_ = z[1 + i]
         tr = tx * x + ty * y
+        if i == seg:
+            sprev, Cm, P, nrec = _flat_segment(
+                geo, z, i, s_off, i_s2, r_seg, ns, nz, si, x, y, cp, sp, kap, tr, Cm, P, dCm, dP, tx, ty,
+                R, J, Y, diag, rec, nrec,
+            )  # fmt: skip
+            continue
+        # the contact force leaves the resultant
         for j in range(ns):
             dCm[j] -= pi_ * (tx * Y[3 + j] + ty * Y[3 + ns + j])
         dCm[1 + i] -= tr
@@ -723,7 +864,7 @@ def _work():
 
 
 @njit(cache=True)
-def shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, z, W, adapt, atol, hmax):
+def shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, W, adapt, atol, hmax):
     """:func:`shoot` on the work arrays ``W`` of :func:`_work` (no shape recorded); returns ``ok``."""
     K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
     ok, _ = shoot(
@@ -734,6 +875,7 @@ def shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, z, W, adapt, atol, hmax):
         mode,
         n_int,
         has_tip,
+        seg,
         z,
         mesh,
         adapt,
@@ -754,7 +896,7 @@ def shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, z, W, adapt, atol, hmax):
 
 
 @njit(cache=True)
-def newton(geo, ca, sa, c0, mode, n_int, has_tip, z, e, e0, atol, tol, maxit, W, adapt=True):
+def newton(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, e, e0, atol, tol, maxit, W, adapt=True):
     """Solve the regime's residuals plus ``e . z = e0`` by Newton from ``z`` (in place).
 
     With ``adapt`` the integration steps are chosen on the first iteration
@@ -763,12 +905,12 @@ def newton(geo, ca, sa, c0, mode, n_int, has_tip, z, e, e0, atol, tol, maxit, W,
     residual)``; on return ``W`` holds the Jacobian at the final ``z``.
     """
     K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
-    nz = nz_of(n_int, has_tip, mode)
+    nz = nz_of(n_int, has_tip, seg, mode)
     nu = nz - 1
     res = 1e300
     for it in range(maxit + 1):
         # steps adapted on the first iteration, then frozen so the residual stays smooth
-        ok = shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, z, W, adapt and it == 0, atol, 1.0)
+        ok = shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, W, adapt and it == 0, atol, 1.0)
         if not ok:
             return False, it, 1e300
         ex = -e0
@@ -799,14 +941,14 @@ def newton(geo, ca, sa, c0, mode, n_int, has_tip, z, e, e0, atol, tol, maxit, W,
 
 
 @njit(cache=True)
-def tangent(n_int, has_tip, mode, tref, wt, W, tout):
+def tangent(n_int, has_tip, seg, mode, tref, wt, W, tout):
     """Tangent of the solution curve at the last Newton point, oriented along ``tref``.
 
     Solves ``[J; tref] t = e_last`` and scales ``t`` to unit length in the
     norm weighted by ``wt``; returns ``(ok, sign of the determinant)``.
     """
     K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
-    nz = nz_of(n_int, has_tip, mode)
+    nz = nz_of(n_int, has_tip, seg, mode)
     nu = nz - 1
     for i in range(nu):
         for j in range(nz):
@@ -829,12 +971,15 @@ def tangent(n_int, has_tip, mode, tref, wt, W, tout):
 
 # ----------------------------------------------------------------------------- regimes
 @njit(cache=True)
-def regime_code(n_int, has_tip, distal_max, straight):
+def regime_code(n_int, has_tip, seg, distal_max, straight):
     """0 none, 1 tip, 2 body, 3 line, 4 multi (see :data:`whisker.equilibrium.REGIMES`).
 
     ``distal_max`` is the largest gap along the free distal span (negative if
     it has no length; then ``straight`` decides whether it would lie flat).
+    A flat segment always has another contact beyond it: multi.
     """
+    if seg >= 0:
+        return 4
     if n_int == 0:
         return 1 if has_tip else 0
     if n_int == 1 and not has_tip:
@@ -845,19 +990,23 @@ def regime_code(n_int, has_tip, distal_max, straight):
 
 
 @njit(cache=True)
-def unpack(z, n_int, has_tip, mode, ps, ss):
-    """Split ``z`` into ``(m0, ptip, lam)`` and the interior forces/positions ``ps, ss``."""
+def unpack(z, n_int, has_tip, seg, mode, ps, ss):
+    """Split ``z`` into ``(m0, ptip, s2, lam)`` and the interior forces/positions ``ps, ss``.
+
+    ``s2`` is the far end of the flat segment (NaN without one).
+    """
     tipunk = has_tip and mode == RIGID
     off = 1 + n_int + (1 if tipunk else 0)
     for i in range(n_int):
         ps[i] = z[1 + i]
         ss[i] = z[off + i]
     ptip = z[1 + n_int] if tipunk else 0.0
-    return z[0], ptip, z[nz_of(n_int, has_tip, mode) - 1]
+    s2 = z[off + n_int] if seg >= 0 else math.nan
+    return z[0], ptip, s2, z[nz_of(n_int, has_tip, seg, mode) - 1]
 
 
 @njit(cache=True)
-def pack(m0, ps, ss, n_int, ptip, has_tip, lam, mode, z):
+def pack(m0, ps, ss, n_int, ptip, has_tip, s2, seg, lam, mode, z):
     """Inverse of :func:`unpack`."""
     tipunk = has_tip and mode == RIGID
     off = 1 + n_int + (1 if tipunk else 0)
@@ -867,22 +1016,25 @@ def pack(m0, ps, ss, n_int, ptip, has_tip, lam, mode, z):
         z[off + i] = ss[i]
     if tipunk:
         z[1 + n_int] = ptip
-    z[nz_of(n_int, has_tip, mode) - 1] = lam
+    if seg >= 0:
+        z[off + n_int] = s2
+    z[nz_of(n_int, has_tip, seg, mode) - 1] = lam
 
 
 @njit(cache=True)
-def _convert(z, n_int, has_tip, kind, idx, s_new, zout):
-    """Map ``z`` (or a tangent) to the regime after an event; returns ``(n_int2, has_tip2, index)``.
+def _convert(z, n_int, has_tip, seg, kind, idx, s_new, zout):
+    """Map ``z`` (or a tangent) to the regime after an event; returns ``(n_int2, has_tip2, seg2, index)``.
 
     ``index`` is the position in ``zout`` of the equation that pins the event
     (the new force for an added contact, the new arc length for a tip turning
-    into an interior contact); -1 if none.
+    into an interior contact, the far end of a new segment); -1 if none.
     """
     ps = np.zeros(MAXI + 1)
     ss = np.zeros(MAXI + 1)
-    m0, ptip, lam = unpack(z, n_int, has_tip, RIGID, ps, ss)
+    m0, ptip, s2, lam = unpack(z, n_int, has_tip, seg, RIGID, ps, ss)
     n2 = n_int
     tip2 = has_tip
+    seg2 = seg
     pin = -1
     if kind == EV_ADD:
         pos = 0
@@ -895,6 +1047,8 @@ def _convert(z, n_int, has_tip, kind, idx, s_new, zout):
         ss[pos] = s_new
         n2 = n_int + 1
         pin = 1 + pos
+        if seg >= pos:
+            seg2 = seg + 1
     elif kind == EV_ADD_TIP:
         tip2 = True
         ptip = 0.0
@@ -908,6 +1062,8 @@ def _convert(z, n_int, has_tip, kind, idx, s_new, zout):
                 ps[i] = ps[i + 1]
                 ss[i] = ss[i + 1]
             n2 = n_int - 1
+            if seg > idx:
+                seg2 = seg - 1
     elif kind == EV_TIP_TO_BODY:
         ps[n_int] = ptip
         ss[n_int] = s_new
@@ -919,8 +1075,14 @@ def _convert(z, n_int, has_tip, kind, idx, s_new, zout):
         ptip = ps[n_int - 1]
         n2 = n_int - 1
         tip2 = True
-    pack(m0, ps, ss, n2, ptip, tip2, lam, RIGID, zout)
-    return n2, tip2, pin
+    elif kind == EV_SPREAD:
+        seg2 = idx
+        s2 = ss[idx]
+        pin = 1 + n_int + (1 if has_tip else 0) + n_int
+    elif kind == EV_SHRINK:
+        seg2 = -1
+    pack(m0, ps, ss, n2, ptip, tip2, s2, seg2, lam, RIGID, zout)
+    return n2, tip2, seg2, pin
 
 
 @njit(cache=True)
@@ -939,6 +1101,8 @@ EV_LOSE = 3
 EV_TIP_TO_BODY = 4
 EV_BODY_TO_TIP = 5
 EV_LIMIT = 6
+EV_SPREAD = 7
+EV_SHRINK = 8
 
 
 @njit(cache=True)
@@ -966,6 +1130,7 @@ def sweep(
     out_z,
     out_nint,
     out_tip,
+    out_seg,
     out_status,
     out_jumped,
     out_regime,
@@ -981,8 +1146,9 @@ def sweep(
     ``targets`` must be sorted ascending and not below ``z0``'s ``delta``.  The
     branch is started along ``t0`` if ``use_t0`` (branch switching), else in
     the direction of increasing ``delta``.  Results go to the ``out_*``
-    arrays, one row per target (``out_phi1``: the tip angle); events to ``ev_*``.  Returns
-    ``(number of events, final status)``.
+    arrays, one row per target (``out_seg``: the flat-segment contact or -1;
+    ``out_phi1``: the tip angle); events to ``ev_*``.  Returns ``(number of
+    events, final status, steps, shooting passes)``.
     """
     W = _work()
     K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
@@ -1008,7 +1174,10 @@ def sweep(
     psB = np.zeros(MAXI + 1)
     ssB = np.zeros(MAXI + 1)
     _copy(z0, z, MAXZ)
-    nz = nz_of(n_int, has_tip, RIGID)
+    seg = -1  # the start (rest, or the straight state at the Euler load) has no flat segment
+    diagA = np.zeros(NDIAG)
+    diagB = np.zeros(NDIAG)
+    nz = nz_of(n_int, has_tip, seg, RIGID)
     for j in range(MAXZ):
         e[j] = 0.0
     # the rest state: pin the (zero) force of the first contact and let delta find first touch
@@ -1021,7 +1190,7 @@ def sweep(
             z[j] += ds0 * t0[j]
             e[j] = t0[j]
             e0 += t0[j] * z[j]
-    ok, it, res = newton(geo, ca, sa, c0, RIGID, n_int, has_tip, z, e, e0, atol, tol, maxit, W)
+    ok, it, res = newton(geo, ca, sa, c0, RIGID, n_int, has_tip, seg, z, e, e0, atol, tol, maxit, W)
     status = OK
     if not ok:
         status = ST_NEWTON
@@ -1030,12 +1199,10 @@ def sweep(
     else:
         _copy(e, tm, MAXZ)
     _weights(z, n_int, has_tip, wt)
-    ok, sgnA = tangent(n_int, has_tip, RIGID, tm, wt, W, t)
+    ok, sgnA = tangent(n_int, has_tip, seg, RIGID, tm, wt, W, t)
     if not ok and status == OK:
         status = ST_NEWTON
-    gminA = diag[D_GMIN]
-    gptA = diag[D_GPTIP]
-    distA = diag[D_DISTAL]
+    _copy(diag, diagA, NDIAG)
     jumped = False
     ds = ds0
     itar = 0
@@ -1046,7 +1213,7 @@ def sweep(
     hprev = 0.0
     adapt_next = True
     while status == OK and itar < ntar:
-        nz = nz_of(n_int, has_tip, RIGID)
+        nz = nz_of(n_int, has_tip, seg, RIGID)
         il = nz - 1
         lamT = targets[itar]
         lamA = z[il]
@@ -1055,9 +1222,10 @@ def sweep(
             _copy(z, out_z[itar], MAXZ)
             out_nint[itar] = n_int
             out_tip[itar] = has_tip
+            out_seg[itar] = seg
             out_status[itar] = OK
             out_jumped[itar] = jumped
-            out_regime[itar] = regime_code(n_int, has_tip, distA, straight)
+            out_regime[itar] = regime_code(n_int, has_tip, seg, diagA[D_DISTAL], straight)
             out_res[itar] = res
             out_phi1[itar] = diag[D_PHI1]
             itar += 1
@@ -1094,7 +1262,7 @@ def sweep(
         else:
             atol_s, tol_s, pen_tol, ev_tol = max(atol, 1e-9), max(tol, 1e-8), 1e-7, 1e-8
         ok, it, resB = newton(
-            geo, ca, sa, c0, RIGID, n_int, has_tip, zB, e, e0, atol_s, tol_s, maxit, W, adapt
+            geo, ca, sa, c0, RIGID, n_int, has_tip, seg, zB, e, e0, atol_s, tol_s, maxit, W, adapt
         )
         nnewt += it + 1
         if ok and adapt:
@@ -1109,7 +1277,7 @@ def sweep(
             if dev > 0.3 * abs(h) + 1e-9:
                 ok = False
         if ok:
-            ok, sgnB = tangent(n_int, has_tip, RIGID, t, wt, W, tB)
+            ok, sgnB = tangent(n_int, has_tip, seg, RIGID, t, wt, W, tB)
             if ok and sgnB != sgnA:
                 ok = False
         if not ok:
@@ -1128,22 +1296,34 @@ def sweep(
         if c0 + zB[il] * ca >= 0.0:
             status = ST_REACH
             break
-        gminB = diag[D_GMIN]
-        gptB = diag[D_GPTIP]
-        distB = diag[D_DISTAL]
-        sgB = diag[D_SGMIN]
-        tipfreeB = diag[D_TIPFREE] > 0.5
+        _copy(diag, diagB, NDIAG)
+        gminA, gminB = diagA[D_GMIN], diagB[D_GMIN]
+        gptA, gptB = diagA[D_GPTIP], diagB[D_GPTIP]
+        sgB = diagB[D_SGMIN]
+        tipfreeB = diagB[D_TIPFREE] > 0.5
         # ---- events between A and B: the earliest by linear interpolation
-        m0A, ptA, _l = unpack(z, n_int, has_tip, RIGID, psA, ssA)
-        m0B, ptB, _l = unpack(zB, n_int, has_tip, RIGID, psB, ssB)
+        m0A, ptA, s2A, _l = unpack(z, n_int, has_tip, seg, RIGID, psA, ssA)
+        m0B, ptB, s2B, _l = unpack(zB, n_int, has_tip, seg, RIGID, psB, ssB)
         kind = 0
         idx = -1
         frac = 2.0
         for i in range(n_int):
-            if psB[i] < -ev_tol:
+            if i != seg and psB[i] < -ev_tol:
                 f = psA[i] / (psA[i] - psB[i])
                 if f < frac:
                     frac, kind, idx = f, EV_LOSE, i
+            # a point contact whose curvature turns into the plate spreads into a flat segment
+            # (not the last one of a free distal span: its moment is zero, it cannot carry one)
+            if i != seg and (has_tip or i < n_int - 1) and diagB[D_GPP + i] < -ev_tol:
+                gA = max(diagA[D_GPP + i], 0.0)
+                f = gA / (gA - diagB[D_GPP + i])
+                if f < frac:
+                    frac, kind, idx = f, EV_SPREAD, i
+        if seg >= 0 and s2B - ssB[seg] < -ev_tol:
+            lA = max(s2A - ssA[seg], 0.0)
+            f = lA / (lA - (s2B - ssB[seg]))
+            if f < frac:
+                frac, kind, idx = f, EV_SHRINK, seg
         if has_tip and ptB < -ev_tol:
             f = ptA / (ptA - ptB)
             if f < frac:
@@ -1164,11 +1344,31 @@ def sweep(
             f = (1.0 - ssA[n_int - 1]) / (ssB[n_int - 1] - ssA[n_int - 1])
             if f < frac:
                 frac, kind, idx = f, EV_BODY_TO_TIP, n_int - 1
+        if kind == EV_SPREAD and seg >= 0:
+            status = ST_TOPOLOGY  # a second flat segment
+            break
+        if kind == EV_BODY_TO_TIP and idx == seg:
+            status = ST_TOPOLOGY
+            break
+        if kind == 0 and seg >= 0 and min(diagB[D_P1], diagB[D_P2], diagB[D_QMIN]) < -ev_tol:
+            status = ST_SEGMENT
+            break
+        if kind == EV_ADD and seg < 0:
+            for i in range(n_int):
+                gB = diagB[D_GPP + i]
+                if abs(sgB - ssB[i]) < 1e-2 and gB < 0.0 and (has_tip or i < n_int - 1):
+                    # penetration right beside a point contact whose curvature turned into the
+                    # plate (the gap's zero at the contact hides it from the interpolation above)
+                    kind = EV_SPREAD
+                    idx = i
+                    gA = max(diagA[D_GPP + i], 0.0)
+                    frac = gA / (gA - gB)
         if kind == EV_ADD:
             for i in range(n_int):
-                if abs(sgB - ssB[i]) < 1e-2:
-                    # penetration right beside a body contact: its curvature has turned, the
-                    # contact would spread into a segment, which a curved whisker cannot hold
+                near = abs(sgB - ssB[i]) < 1e-2 or (i == seg and abs(sgB - s2B) < 1e-2)
+                if near:
+                    # penetration right beside a contact that the curvature test above did not
+                    # turn into a segment (or beside a segment's end)
                     status = ST_TOPOLOGY
             if status != OK:
                 break
@@ -1188,31 +1388,45 @@ def sweep(
                 zE[j] = z[j] + frac * (zB[j] - z[j])
             n2 = n_int
             tip2 = has_tip
+            seg2 = seg
             for j in range(MAXZ):
                 e[j] = 0.0
-            if kind == EV_LOSE or kind == EV_BODY_TO_TIP:
+            s_off = 1 + n_int + (1 if has_tip else 0)
+            if kind == EV_LOSE or kind == EV_BODY_TO_TIP or kind == EV_SHRINK:
                 # pin the event in the old regime, then convert
                 if kind == EV_LOSE:
                     e[1 + idx] = 1.0
                     e0 = 0.0
+                elif kind == EV_SHRINK:
+                    e[s_off + n_int] = 1.0
+                    e[s_off + idx] = -1.0
+                    e0 = 0.0
                 else:
-                    e[1 + n_int + (1 if has_tip else 0) + idx] = 1.0
+                    e[s_off + idx] = 1.0
                     e0 = 1.0
-                ok, it, resE = newton(geo, ca, sa, c0, RIGID, n_int, has_tip, zE, e, e0, atol, tol, maxit, W)
+                ok, it, resE = newton(
+                    geo, ca, sa, c0, RIGID, n_int, has_tip, seg, zE, e, e0, atol, tol, maxit, W
+                )
                 if ok:
                     _copy(zE, zP, MAXZ)
-                    n2, tip2, pin = _convert(zP, n_int, has_tip, kind, idx, 0.0, zE)
+                    n2, tip2, seg2, pin = _convert(zP, n_int, has_tip, seg, kind, idx, 0.0, zE)
+            elif kind == EV_SPREAD:
+                # a zero-length segment where the point contact was, its far end pinned to it
+                _copy(zE, zP, MAXZ)
+                n2, tip2, seg2, pin = _convert(zP, n_int, has_tip, seg, kind, idx, 0.0, zE)
+                e[pin] = 1.0
+                e[s_off + idx] = -1.0
+                ok, it, resE = newton(geo, ca, sa, c0, RIGID, n2, tip2, seg2, zE, e, 0.0, atol, tol, maxit, W)
             else:
                 if n_int + (1 if kind != EV_ADD_TIP else 0) > MAXI:
                     status = ST_TOPOLOGY
                     break
                 s_new = 1.0 if kind == EV_TIP_TO_BODY else sgB
                 _copy(zE, zP, MAXZ)
-                n2, tip2, pin = _convert(zP, n_int, has_tip, kind, idx, s_new, zE)
-                nz2 = nz_of(n2, tip2, RIGID)
+                n2, tip2, seg2, pin = _convert(zP, n_int, has_tip, seg, kind, idx, s_new, zE)
                 e[pin] = 1.0
                 e0 = 1.0 if kind == EV_TIP_TO_BODY else 0.0
-                ok, it, resE = newton(geo, ca, sa, c0, RIGID, n2, tip2, zE, e, e0, atol, tol, maxit, W)
+                ok, it, resE = newton(geo, ca, sa, c0, RIGID, n2, tip2, seg2, zE, e, e0, atol, tol, maxit, W)
                 if ok and kind == EV_TIP_TO_BODY:
                     ir4, k1 = _profiles(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, 1.0)
                     ph1 = diag[D_PHI1]
@@ -1225,59 +1439,57 @@ def sweep(
                             break
                         kind = EV_ADD
                         from_tip = True
-                        n2, tip2, pin = _convert(zP, n_int, has_tip, EV_ADD, -1, 1.0 - EPS_TIP, zE)
+                        n2, tip2, seg2, pin = _convert(zP, n_int, has_tip, seg, EV_ADD, -1, 1.0 - EPS_TIP, zE)
                         for j in range(MAXZ):
                             e[j] = 0.0
                         e[1 + n2 + 1 + n_int] = 1.0
                         ok, it, resE = newton(
-                            geo, ca, sa, c0, RIGID, n2, tip2, zE, e, 1.0 - EPS_TIP, atol, tol, maxit, W
+                            geo, ca, sa, c0, RIGID, n2, tip2, seg2, zE, e, 1.0 - EPS_TIP, atol, tol, maxit, W
                         )
                         if ok:
                             ps2 = np.zeros(MAXI + 1)
                             ss2 = np.zeros(MAXI + 1)
-                            _m, pt2, _l = unpack(zE, n2, tip2, RIGID, ps2, ss2)
+                            _m, pt2, _s2, _l = unpack(zE, n2, tip2, seg2, RIGID, ps2, ss2)
                             ok = ps2[n_int] >= 0.0 and pt2 >= 0.0
-                _ = nz2
             if ok:
                 # Jacobian in the new regime at the event, then the tangent from the old direction
-                nz2 = nz_of(n2, tip2, RIGID)
+                nz2 = nz_of(n2, tip2, seg2, RIGID)
                 for j in range(MAXZ):
                     e[j] = 0.0
                 e[nz2 - 1] = 1.0
                 ok, it, resE = newton(
-                    geo, ca, sa, c0, RIGID, n2, tip2, zE, e, zE[nz2 - 1], atol, tol, maxit, W
+                    geo, ca, sa, c0, RIGID, n2, tip2, seg2, zE, e, zE[nz2 - 1], atol, tol, maxit, W
                 )
             if ok:
                 # map the old tangent: the difference of the mapped points (new components zero)
                 s_ins = 1.0 - EPS_TIP if from_tip else sgB
                 for j in range(MAXZ):
                     tB[j] = zP[j] + t[j]
-                _convert(tB, n_int, has_tip, kind, idx, s_ins, tm)
-                _convert(zP, n_int, has_tip, kind, idx, s_ins, tB)
+                _convert(tB, n_int, has_tip, seg, kind, idx, s_ins, tm)
+                _convert(zP, n_int, has_tip, seg, kind, idx, s_ins, tB)
                 for j in range(MAXZ):
                     tm[j] -= tB[j]
                 _weights(zE, n2, tip2, wt)
-                ok, sgnE = tangent(n2, tip2, RIGID, tm, wt, W, tB)
+                ok, sgnE = tangent(n2, tip2, seg2, RIGID, tm, wt, W, tB)
             if not ok:
                 ds = 0.5 * h * max(frac, 0.1)
                 if ds < dsmin:
                     status = ST_STEP
                 continue
             ev_kind[nev] = kind
-            ev_lam[nev] = zE[nz_of(n2, tip2, RIGID) - 1]
-            ev_from[nev] = regime_code(n_int, has_tip, distA, straight)
-            ev_to[nev] = regime_code(n2, tip2, diag[D_DISTAL], straight)
+            ev_lam[nev] = zE[nz_of(n2, tip2, seg2, RIGID) - 1]
+            ev_from[nev] = regime_code(n_int, has_tip, seg, diagA[D_DISTAL], straight)
+            ev_to[nev] = regime_code(n2, tip2, seg2, diag[D_DISTAL], straight)
             nev += 1
             n_int = n2
             has_tip = tip2
+            seg = seg2
             _copy(zE, z, MAXZ)
             _copy(tB, t, MAXZ)
             hprev = 0.0
             adapt_next = True
             sgnA = sgnE
-            gminA = diag[D_GMIN]
-            gptA = diag[D_GPTIP]
-            distA = diag[D_DISTAL]
+            _copy(diag, diagA, NDIAG)
             res = resE
             ds = max(ds, 1e-3)
             continue
@@ -1285,29 +1497,28 @@ def sweep(
         if tB[il] * t[il] < 0.0 and nev < maxev:
             ev_kind[nev] = EV_LIMIT
             ev_lam[nev] = max(z[il], zB[il]) if t[il] > 0.0 else min(z[il], zB[il])
-            ev_from[nev] = regime_code(n_int, has_tip, distA, straight)
+            ev_from[nev] = regime_code(n_int, has_tip, seg, diagA[D_DISTAL], straight)
             ev_to[nev] = ev_from[nev]
             nev += 1
             if t[il] > 0.0:
                 jumped = True
         _copy(zB, z, MAXZ)
         _weights(z, n_int, has_tip, wt)
-        ok, sgnB = tangent(n_int, has_tip, RIGID, t, wt, W, tB)
+        ok, sgnB = tangent(n_int, has_tip, seg, RIGID, t, wt, W, tB)
         _copy(t, tprev, MAXZ)
         _copy(tB, t, MAXZ)
         hprev = abs(h)
         sgnA = sgnB
-        gminA = gminB
-        gptA = gptB
-        distA = distB
+        _copy(diagB, diagA, NDIAG)
         res = resB
         if land:
             _copy(z, out_z[itar], MAXZ)
             out_nint[itar] = n_int
             out_tip[itar] = has_tip
+            out_seg[itar] = seg
             out_status[itar] = OK
             out_jumped[itar] = jumped
-            out_regime[itar] = regime_code(n_int, has_tip, distA, straight)
+            out_regime[itar] = regime_code(n_int, has_tip, seg, diagA[D_DISTAL], straight)
             out_res[itar] = res
             out_phi1[itar] = diag[D_PHI1]
             itar += 1
@@ -1328,7 +1539,7 @@ def sweep(
 
 
 @njit(cache=True)
-def dense_shape(geo, ca, sa, c0, mode, n_int, has_tip, z, atol, nout):
+def dense_shape(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, atol, nout):
     """Shape of a solved state with steps of at most ``1/nout``: rows ``(sigma, x, y, phi)``.
 
     Also returns the residual there (max-norm) and the diagnostics.
@@ -1343,6 +1554,7 @@ def dense_shape(geo, ca, sa, c0, mode, n_int, has_tip, z, atol, nout):
         mode,
         n_int,
         has_tip,
+        seg,
         z,
         mesh,
         True,
@@ -1360,7 +1572,7 @@ def dense_shape(geo, ca, sa, c0, mode, n_int, has_tip, z, atol, nout):
         rec,
         False,
     )
-    nu = nz_of(n_int, has_tip, mode) - 1
+    nu = nz_of(n_int, has_tip, seg, mode) - 1
     res = 0.0
     for i in range(nu):
         res = max(res, abs(R[i]))

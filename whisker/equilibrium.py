@@ -20,15 +20,18 @@ class Contact:
     kind : str
         ``"point"`` or ``"segment"`` (a length lying flat on the plate).
     s : float
-        Arc length in m where the contact force acts (for a segment, its
-        proximal end, where the whole reaction of a flat-lying straight span
-        is concentrated).
+        Arc length in m where the contact begins (for a segment, its proximal
+        end).
     interval : tuple of float or None
         ``(s0, s1)`` in m for a segment, None for a point.
     force : ndarray, shape (2,)
-        Force the surface exerts on the whisker, N.
+        Force the surface exerts on the whisker, N (for a segment, the total
+        of its load).
     position : ndarray, shape (2,)
-        Where it acts, m.
+        Where it acts, m.  A straight whisker's distal line contact carries its
+        whole reaction at the lift-off point ``s``; the flat segment of a
+        curved whisker carries end forces and the pressure ``-sign (EI k0)''``
+        between, and ``position`` is their centre of pressure on the plate.
     """
 
     kind: str
@@ -66,7 +69,8 @@ class Equilibrium:
     base_moment : float
         N·m.
     contact_length : float
-        Length lying flat on the plate, m (0 unless ``contact == "line"``).
+        Length lying flat on the plate, m: a line contact's, or a flat
+        segment's (0 if none).
     tip_angle : float
         Tangent angle at the tip, rad.
     s, x, y, phi : ndarray

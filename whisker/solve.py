@@ -30,6 +30,13 @@ _EVENT_NAMES = {
     elastica.EV_TIP_TO_BODY: "tip turned parallel",
     elastica.EV_BODY_TO_TIP: "contact reached the tip",
     elastica.EV_LIMIT: "limit",
+    elastica.EV_SPREAD: "a point contact spread into a flat segment",
+    elastica.EV_SHRINK: "a flat segment shrank to a point contact",
+}
+_EVENT_LABELS = {
+    elastica.EV_LIMIT: "limit",
+    elastica.EV_SPREAD: "point->segment",
+    elastica.EV_SHRINK: "segment->point",
 }
 
 
@@ -111,7 +118,7 @@ def _euler_load(geo, atol: float) -> float:
     def d_moment(p):
         z = np.zeros(elastica.MAXZ)
         z[1] = p
-        elastica.shoot_w(geo, 1.0, 0.0, -1.0, elastica.RIGID, 0, True, z, W, True, atol, 0.02)
+        elastica.shoot_w(geo, 1.0, 0.0, -1.0, elastica.RIGID, 0, True, -1, z, W, True, atol, 0.02)
         return J[0, 0]
 
     lo, hi = 0.0, 0.5
@@ -200,6 +207,7 @@ class _Sweep:
     z: np.ndarray
     n_int: np.ndarray
     has_tip: np.ndarray
+    seg: np.ndarray
     status: np.ndarray
     jumped: np.ndarray
     regime: np.ndarray
@@ -215,6 +223,7 @@ def _sweep(whisker: Whisker, st: _Start, d_nd: np.ndarray, atol: float, maxsteps
         z=np.zeros((n, elastica.MAXZ)),
         n_int=np.zeros(n, np.int64),
         has_tip=np.zeros(n, np.bool_),
+        seg=np.full(n, -1, np.int64),
         status=np.zeros(n, np.int64),
         jumped=np.zeros(n, np.bool_),
         regime=np.zeros(n, np.int64),
@@ -244,6 +253,7 @@ def _sweep(whisker: Whisker, st: _Start, d_nd: np.ndarray, atol: float, maxsteps
         out.z,
         out.n_int,
         out.has_tip,
+        out.seg,
         out.status,
         out.jumped,
         out.regime,
@@ -254,7 +264,7 @@ def _sweep(whisker: Whisker, st: _Start, d_nd: np.ndarray, atol: float, maxsteps
     for k in range(nev):
         kind = int(ev[0][k])
         a, b = REGIMES[int(ev[2][k])], REGIMES[int(ev[3][k])]
-        name = "limit" if kind == elastica.EV_LIMIT else f"{a}->{b}"
+        name = _EVENT_LABELS.get(kind, f"{a}->{b}")
         out.events.append((name, float(ev[1][k]), _EVENT_NAMES[kind]))
     return out
 
@@ -272,20 +282,60 @@ def _resample(rec: np.ndarray, n_points: int) -> np.ndarray:
     )
 
 
-def _forces(z, n_int, has_tip):
+@dataclass(frozen=True)
+class _Forces:
+    """The unknowns of a rigid-loading state, by name (nondimensional)."""
+
+    m0: float
+    ps: np.ndarray  # interior contact forces (a segment's: its total load)
+    ss: np.ndarray  # interior contact arc lengths (a segment's: its near end)
+    ptip: float
+    seg: int  # index of the flat segment, or -1
+    s2: float  # its far end
+    lam: float
+
+    @property
+    def total(self) -> float:
+        return float(np.sum(self.ps) + self.ptip)
+
+    def flat_length(self, regime: int) -> float:
+        """Length lying flat on the plate: the line contact's, or the flat segment's."""
+        if self.seg >= 0:
+            return float(self.s2 - self.ss[self.seg])
+        return float(1.0 - self.ss[0]) if regime == 3 else 0.0
+
+
+def _forces(z, n_int, has_tip, seg) -> _Forces:
     ps = np.zeros(elastica.MAXI + 1)
     ss = np.zeros(elastica.MAXI + 1)
-    m0, ptip, lam = elastica.unpack(z, n_int, has_tip, elastica.RIGID, ps, ss)
-    return m0, ps[:n_int].copy(), ss[:n_int].copy(), ptip, lam
+    m0, ptip, s2, lam = elastica.unpack(z, n_int, has_tip, seg, elastica.RIGID, ps, ss)
+    return _Forces(m0, ps[:n_int].copy(), ss[:n_int].copy(), ptip, seg, s2, lam)
+
+
+def _segment_moment(geo, fz: _Forces, r1, sign, p1, p2) -> float:
+    """Moment about the base (``sum p tau . r``) of a flat segment's load, from its pieces.
+
+    End forces ``p1``, ``p2`` and the pressure ``q = -sign F''`` (``F = EI
+    k0``) along ``r(s) = r1 + (s - s1) sign tau``; integrated by parts, so it
+    checks the solver's moment bookkeeping independently.
+    """
+    s1, s2 = fz.ss[fz.seg], fz.s2
+    F_1, dF_1, _ = elastica._flat_moment(*geo, s1)
+    F_2, dF_2, _ = elastica._flat_moment(*geo, s2)
+    b = s2 - s1
+    q_total = sign * (dF_1 - dF_2)
+    m_q = q_total * r1 - b * dF_2 + F_2 - F_1
+    return p1 * r1 + p2 * (r1 + sign * b) + m_q
 
 
 def _equilibrium(
-    whisker, plate, st, z, n_int, has_tip, status, jumped, residual, events, delta, atol, n_points
+    whisker, plate, st, z, n_int, has_tip, seg, status, jumped, residual, events, delta, atol, n_points
 ):
     """Build the SI :class:`Equilibrium` of one sweep result."""
     L, EI0 = whisker.length, whisker.EI0
     Fs, Ms = whisker.force_scale, whisker.moment_scale
     nrm = np.array([-st.ca, st.sa])
+    tau = np.array([st.sa, st.ca])
     ev = tuple((name, lam * L) for name, lam, _ in events if lam * L <= delta + 1e-15)
     if status != elastica.OK:
         return Equilibrium.failed(
@@ -300,32 +350,40 @@ def _equilibrium(
         )
     geo = elastica.geo_of(whisker.tables)
     nodes, diag, px, py, residual = elastica.dense_shape(
-        geo, st.ca, st.sa, st.c0, elastica.RIGID, n_int, has_tip, z, atol, 1
+        geo, st.ca, st.sa, st.c0, elastica.RIGID, n_int, has_tip, seg, z, atol, 1
     )
     rec = _resample(nodes, n_points)
-    m0, ps, ss, ptip, lam = _forces(z, n_int, has_tip)
+    fz = _forces(z, n_int, has_tip, seg)
     contacts = []
     distal = diag[elastica.D_DISTAL]
-    line = n_int == 1 and not has_tip and distal <= elastica.LINE_TOL
+    regime_id = elastica.regime_code(n_int, has_tip, seg, distal, whisker.is_straight)
     for i in range(n_int):
-        f = ps[i] * nrm * Fs
-        pos = np.array([px[i], py[i]]) * L
-        if line:
-            contacts.append(Contact("segment", ss[i] * L, (ss[i] * L, L), f, pos))
+        f = fz.ps[i] * nrm * Fs
+        r1 = np.array([px[i], py[i]])
+        if i == seg:
+            # the segment's load acts at its centre of pressure on the plate line
+            phi1 = nodes[np.argmin(np.abs(nodes[:, 0] - fz.ss[i])), 3]
+            sign = 1.0 if tau @ np.array([math.cos(phi1), math.sin(phi1)]) >= 0.0 else -1.0
+            m_seg = _segment_moment(geo, fz, float(tau @ r1), sign, diag[elastica.D_P1], diag[elastica.D_P2])
+            cp = r1 + (m_seg / fz.ps[i] - tau @ r1) * tau if fz.ps[i] > 0 else r1
+            contacts.append(Contact("segment", fz.ss[i] * L, (fz.ss[i] * L, fz.s2 * L), f, cp * L))
+        elif regime_id == 3:
+            contacts.append(Contact("segment", fz.ss[i] * L, (fz.ss[i] * L, L), f, r1 * L))
         else:
-            contacts.append(Contact("point", ss[i] * L, None, f, pos))
+            contacts.append(Contact("point", fz.ss[i] * L, None, f, r1 * L))
     if has_tip:
         contacts.append(
             Contact(
-                "point", L, None, ptip * nrm * Fs, np.array([diag[elastica.D_X1], diag[elastica.D_Y1]]) * L
+                "point", L, None, fz.ptip * nrm * Fs, np.array([diag[elastica.D_X1], diag[elastica.D_Y1]]) * L
             )
         )
-    P = float(np.sum(ps) + ptip)
-    regime = REGIMES[elastica.regime_code(n_int, has_tip, distal, whisker.is_straight)]
+    regime = REGIMES[regime_id]
     s, x, y, phi = rec[:, 0] * L, rec[:, 1] * L, rec[:, 2] * L, rec[:, 3]
     gap = np.concatenate([-st.ca * rec[:, 1] + st.sa * rec[:, 2], -st.ca * nodes[:, 1] + st.sa * nodes[:, 2]])
-    gap -= st.c0 + lam * st.ca
-    forces = np.concatenate([ps, [ptip] if has_tip else []])
+    gap -= st.c0 + fz.lam * st.ca
+    forces = np.concatenate([fz.ps, [fz.ptip] if has_tip else []])
+    if seg >= 0:
+        forces = np.concatenate([forces, [diag[elastica.D_P1], diag[elastica.D_P2], diag[elastica.D_QMIN]]])
     success, code, msg = True, 0, "converged"
     rtol = residual_tolerance(atol)
     if residual > rtol:
@@ -343,9 +401,9 @@ def _equilibrium(
         message=msg,
         contact=regime,
         contacts=tuple(contacts),
-        base_force=P * nrm * Fs,
-        base_moment=float(m0) * Ms,
-        contact_length=float(1.0 - ss[0]) * L if line else 0.0,
+        base_force=fz.total * nrm * Fs,
+        base_moment=float(fz.m0) * Ms,
+        contact_length=fz.flat_length(regime_id) * L,
         tip_angle=float(rec[-1, 3]),
         s=s,
         x=x,
@@ -460,6 +518,7 @@ def press(
         sw.z[0],
         int(sw.n_int[0]),
         bool(sw.has_tip[0]),
+        int(sw.seg[0]),
         int(sw.status[0]),
         bool(sw.jumped[0]),
         float(sw.residual[0]),
@@ -578,14 +637,12 @@ def press_batch(
             act = order[dn[order] >= st.delta0]
             sw = _sweep(whisker, st, dn[act], atol)
             sel = idx[act]
-            nint, has_tip = sw.n_int, sw.has_tip
             P = np.zeros(len(act))
             for k in range(len(act)):
-                m0, ps, ss, ptip, _ = _forces(sw.z[k], int(nint[k]), bool(has_tip[k]))
-                P[k] = ps.sum() + ptip
-                mom[sel[k]] = m0
-                if sw.regime[k] == 3:
-                    bl[sel[k]] = (1.0 - ss[0]) * L
+                fz = _forces(sw.z[k], int(sw.n_int[k]), bool(sw.has_tip[k]), int(sw.seg[k]))
+                P[k] = fz.total
+                mom[sel[k]] = fz.m0
+                bl[sel[k]] = fz.flat_length(int(sw.regime[k])) * L
             fx[sel], fy[sel] = -st.ca * P, st.sa * P
             reg[sel] = sw.regime
             tip[sel] = sw.tip_angle
@@ -663,6 +720,7 @@ def transition(
             sw.z[0],
             0,
             True,
+            -1,
             int(sw.status[0]),
             False,
             math.inf,
@@ -722,7 +780,9 @@ def press_dead(
         z_try = z.copy()
         z_try[0] = 2 * z[0] - m_prev if k > 1 else z[0]
         m_prev = z[0]
-        ok, _, res = elastica.newton(geo, ca, sa, 0.0, elastica.DEAD, 0, True, z_try, e, p, atol, _TOL, 12, W)
+        ok, _, res = elastica.newton(
+            geo, ca, sa, 0.0, elastica.DEAD, 0, True, -1, z_try, e, p, atol, _TOL, 12, W
+        )
         if not ok:
             break
         z = z_try
@@ -738,7 +798,7 @@ def press_dead(
             contact_length=0.0,
             residual=float(res),
         )
-    nodes, diag, _, _, res = elastica.dense_shape(geo, ca, sa, 0.0, elastica.DEAD, 0, True, z, atol, 1)
+    nodes, diag, _, _, res = elastica.dense_shape(geo, ca, sa, 0.0, elastica.DEAD, 0, True, -1, z, atol, 1)
     rec = _resample(nodes, n_points)
     Fs = whisker.force_scale
     nrm = np.array([-ca, sa])

@@ -1,0 +1,112 @@
+"""Flat contact segments: a tapered curved whisker curling into the plate lies flat along a length.
+
+Where the rod lies on the plate its curvature is zero, so its moment is ``-EI k0``
+and the plate carries it with end forces and a distributed pressure
+``q = -sign (EI k0)''``.  Checked here: the state against an independent
+solve of the free span beyond the segment (solve_ivp + fsolve), the zero
+curvature at both ends (through the re-integration in ``test_identities``),
+admissibility, and the batch path.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import fsolve
+from test_identities import _check
+
+from whisker import Plate, Whisker, press, press_batch
+from whisker.solve import _start
+
+RAT = Whisker.rat("C2")
+
+
+def _segment(eq):
+    segs = [c for c in eq.contacts if c.kind == "segment"]
+    assert len(segs) == 1, eq.contacts
+    return segs[0]
+
+
+@pytest.mark.parametrize("angle, frac", [(-0.9, 0.3), (-1.0, 0.6), (-1.2, 0.9)])
+def test_segment_states_satisfy_the_identities(angle, frac):
+    eq = _check(RAT, angle, frac)
+    assert eq.success, eq.message
+    assert eq.contact == "multi"
+    seg = _segment(eq)
+    s1, s2 = seg.interval
+    assert 0 < s1 < s2 < RAT.length
+    assert eq.contact_length == pytest.approx(s2 - s1, rel=1e-12)
+    assert any(name == "point->segment" for name, _ in eq.events)
+    # the tip touches too, and the load of the segment lies within it
+    assert eq.contacts[-1].s == RAT.length and np.dot(eq.contacts[-1].force, Plate(angle).normal) > 0
+    t = np.array([math.sin(angle), math.cos(angle)])
+    ends = sorted([t @ (eq.x[np.argmin(abs(eq.s - s))], eq.y[np.argmin(abs(eq.s - s))]) for s in (s1, s2)])
+    assert ends[0] - 1e-9 * RAT.length <= t @ seg.position <= ends[1] + 1e-9 * RAT.length
+
+
+def test_free_span_beyond_the_segment_matches_an_independent_solve():
+    """The span from the segment's far end s2 to the tip starts flat on the plate with moment
+    ``-EI k0(s2)`` and ends on it with zero moment under the tip force alone: a local problem,
+    so s2 and the tip force do not change as the plate presses on, and solve_ivp + fsolve on
+    that problem alone reproduce them."""
+    angle = -1.0
+    plate = Plate(angle)
+    reach = _start(RAT, plate, 1e-12).reach * RAT.length
+    eqs = [press(RAT, plate, f * reach) for f in (0.3, 0.5, 0.8)]
+    assert all(eq.success for eq in eqs)
+    s2 = np.array([_segment(eq).interval[1] for eq in eqs])
+    ptip = np.array([np.linalg.norm(eq.contacts[-1].force) for eq in eqs])
+    assert np.ptp(s2) <= 1e-9 * RAT.length
+    assert np.ptp(ptip) <= 1e-8 * ptip[0]
+    # segment lengths grow as the plate presses on
+    lengths = [eq.contact_length for eq in eqs]
+    assert lengths[0] < lengths[1] < lengths[2]
+
+    L = RAT.length
+    n = np.asarray(plate.normal)
+    tau = np.array([math.sin(angle), math.cos(angle)])
+    eq = eqs[0]
+    i2 = np.argmin(abs(eq.s - s2[0]))
+    phi_flat = eq.phi[i2]
+
+    def residual(u):
+        sb, p, c_t = u[0] * L, u[1] * RAT.force_scale, u[2] * L
+
+        def rhs(s, z):
+            m = p * (c_t - tau @ z[:2])  # moment of the tip force about r(s)
+            return [math.cos(z[2]), math.sin(z[2]), RAT.kappa0(s) + m / RAT.EI(s)]
+
+        r0 = np.array([eq.x[i2], eq.y[i2]]) + (sb - eq.s[i2]) * np.array(
+            [math.cos(phi_flat), math.sin(phi_flat)]
+        )
+        zt = solve_ivp(rhs, [sb, L], [*r0, phi_flat], rtol=1e-12, atol=1e-15 * L, method="DOP853").y[:, -1]
+        m_start = p * (c_t - tau @ r0)
+        EIk0 = RAT.EI(sb) * RAT.kappa0(sb)
+        return [
+            (m_start + EIk0) / (RAT.EI0 / L),
+            n @ (zt[:2] - r0) / L,  # the tip is on the plate
+            (tau @ zt[:2] - c_t) / L,
+        ]
+
+    u0 = [s2[0] / L * (1 - 2e-3), ptip[0] / RAT.force_scale * 1.05, tau @ eq.contacts[-1].position / L]
+    u, info, ok, msg = fsolve(residual, u0, xtol=1e-13, full_output=True)
+    assert ok == 1, msg
+    assert u[0] * L == pytest.approx(s2[0], rel=1e-7)
+    assert u[1] * RAT.force_scale == pytest.approx(ptip[0], rel=1e-6)
+
+
+def test_press_batch_covers_the_segment_regime():
+    angles = np.linspace(-1.2, -0.8, 5)
+    reach = np.array([_start(RAT, Plate(float(a)), 1e-12).reach for a in angles])
+    deltas = np.linspace(0.05, 0.95, 10)[None, :] * reach[:, None] * RAT.length
+    r = press_batch(RAT, angles[:, None], deltas)
+    assert r.success.all(), r.status[~r.success]
+    flat = r.contact_length > 0
+    assert flat.sum() >= 25
+    # the same states as single presses
+    k = np.argwhere(flat)[-1]
+    eq = press(RAT, Plate(float(angles[k[0]])), float(deltas[tuple(k)]))
+    assert np.allclose(r.base_force[tuple(k)], eq.base_force, rtol=1e-9, atol=0)
+    assert r.base_moment[tuple(k)] == pytest.approx(eq.base_moment, rel=1e-9)
+    assert r.contact_length[tuple(k)] == pytest.approx(eq.contact_length, rel=1e-9)
