@@ -103,13 +103,14 @@ def test_dead_load_bad_force():
 
 
 def test_failed_solve_says_why_and_carries_no_numbers():
-    # rat A1 against a steep plate: past ~0.234 L the body contact emerging from its tip is lost
-    # again at once, and the path cycles between tip and tip + body contact (an open gap of the
-    # solver) -- it must say so
+    # rat A1 against a steep plate: at ~0.234 L its tip turns parallel to the plate, curling into
+    # it; the tip + body branch that emerges folds back and returns to tip contact, a closed loop
+    # of regimes, so the whisker must jump off the branch from rest to an equilibrium that the
+    # continuation cannot reach (an open gap of the solver) -- it must say so
     w = Whisker.rat("A1")
     eq = press(w, Plate(-0.95), 0.3 * w.length)
     assert not eq.success
-    assert "events" in eq.message
+    assert "closed loop" in eq.message
     assert np.all(np.isnan(eq.base_force)) and math.isnan(eq.base_moment)
     r = press_batch(w, -0.95, np.array([0.2, 0.3]) * w.length)
     assert r.success.tolist() == [True, False]

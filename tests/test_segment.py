@@ -110,3 +110,23 @@ def test_press_batch_covers_the_segment_regime():
     assert np.allclose(r.base_force[tuple(k)], eq.base_force, rtol=1e-9, atol=0)
     assert r.base_moment[tuple(k)] == pytest.approx(eq.base_moment, rel=1e-9)
     assert r.contact_length[tuple(k)] == pytest.approx(eq.contact_length, rel=1e-9)
+
+
+def test_targets_between_the_tip_tangency_and_the_start_of_tip_plus_body_are_solved():
+    """When the tip turns parallel while curling into the plate, the body contact that emerges is
+    started a little behind the tip, at a plate displacement past the tangency; the targets in
+    between are reached by walking back along the new regime.  The wrench is continuous there."""
+    a = -1.05
+    L = RAT.length
+    d_e = next(d for name, d in press(RAT, Plate(a), 0.2 * L).events if name == "tip->multi")
+    deltas = d_e * np.array([0.999, 1.0005, 1.002, 1.01, 1.02, 1.04, 1.06])
+    r = press_batch(RAT, a, deltas)
+    assert r.success.all(), r.status
+    assert r.regime_names[0] == "tip" and set(r.regime_names[1:]) == {"multi"}
+    eqs = [press(RAT, Plate(a), d) for d in deltas[1:3]]
+    s_body = [eq.contacts[0].s / L for eq in eqs]
+    assert 1.0 - 2e-3 < s_body[1] < s_body[0] < 1.0  # the body contact leaves the tip
+    # continuity across the tangency: the states just either side differ by O(delta step)
+    f = np.hypot(*r.base_force.T)
+    assert abs(f[1] - f[0]) <= 0.01 * f[0]
+    assert np.all(np.diff(f) > 0)

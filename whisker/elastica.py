@@ -73,6 +73,7 @@ ST_TOPOLOGY = 4
 ST_REACH = 5
 ST_MAXSTEPS = 6
 ST_SEGMENT = 7
+ST_CYCLE = 8
 
 STATUS_MESSAGES = {
     OK: "converged",
@@ -83,6 +84,9 @@ STATUS_MESSAGES = {
     "contact spreading next to a flat segment",
     ST_REACH: "the branch left the admissible range (plate past the base)",
     ST_MAXSTEPS: "continuation step limit reached",
+    ST_CYCLE: "the path came back to a contact change it had passed (a closed loop of regimes: the "
+    "branch from rest ends there and the whisker would jump to an equilibrium this continuation "
+    "cannot reach)",
     ST_SEGMENT: "a flat contact segment turned inadmissible (an end force or the pressure along it would "
     "pull): the next contact change is not supported",
 }
@@ -1112,6 +1116,43 @@ def _copy(a, b, n):
 
 
 @njit(cache=True)
+def _walk_back(geo, ca, sa, c0, n_int, has_tip, seg, z, il, lamT, atol, tol, maxit, W, zout):
+    """Solve the regime at ``lam = lamT`` below ``z``'s by natural steps from ``z`` into ``zout``.
+
+    Up to 64 equal steps (doubling their number until every one converges);
+    the result must be admissible (compressive forces, no penetration, a
+    sound segment).  Returns ``(admissible, residual)``; ``W`` then holds the diagnostics.
+    """
+    diag = W[8]
+    e = np.zeros(MAXZ)
+    e[il] = 1.0
+    ps = np.zeros(MAXI + 1)
+    ss = np.zeros(MAXI + 1)
+    lam0 = z[il]
+    nsub = 1
+    while nsub <= 64:
+        _copy(z, zout, MAXZ)
+        ok = True
+        for k in range(1, nsub + 1):
+            ok, it, res = newton(
+                geo, ca, sa, c0, RIGID, n_int, has_tip, seg, zout, e, lam0 + (lamT - lam0) * k / nsub, atol,
+                tol, maxit, W,
+            )  # fmt: skip
+            if not ok:
+                break
+        if ok:
+            m0, ptip, s2, lam = unpack(zout, n_int, has_tip, seg, RIGID, ps, ss)
+            good = diag[D_GMIN] >= -PEN_TOL and (ptip >= 0.0 or not has_tip)
+            for i in range(n_int):
+                good = good and ps[i] >= 0.0
+            if seg >= 0:
+                good = good and min(diag[D_P1], diag[D_P2], diag[D_QMIN]) >= 0.0
+            return good, res
+        nsub *= 2
+    return False, math.inf
+
+
+@njit(cache=True)
 def sweep(
     geo,
     ca,
@@ -1283,9 +1324,24 @@ def sweep(
         if not ok:
             if h < 0.0:
                 # a target that an event's start point has already passed (a body contact
-                # emerging from the tip starts a little beyond the tangency): it cannot be
-                # reached back along the new regime; report it and go on
-                out_status[itar] = ST_NEWTON
+                # emerging from the tip starts a little beyond the tangency): walk back to it
+                # along the new regime in natural steps, halved until they hold; the forward
+                # path goes on from the start point
+                adapt_next = True
+                good, res_w = _walk_back(
+                    geo, ca, sa, c0, n_int, has_tip, seg, z, il, lamT, atol, tol, maxit, W, zP
+                )
+                if good:
+                    _copy(zP, out_z[itar], MAXZ)
+                    out_nint[itar] = n_int
+                    out_tip[itar] = has_tip
+                    out_seg[itar] = seg
+                    out_status[itar] = OK
+                    out_regime[itar] = regime_code(n_int, has_tip, seg, diag[D_DISTAL], straight)
+                    out_res[itar] = res_w
+                    out_phi1[itar] = diag[D_PHI1]
+                else:
+                    out_status[itar] = ST_NEWTON
                 out_jumped[itar] = jumped
                 itar += 1
                 continue
@@ -1373,6 +1429,7 @@ def sweep(
             if status != OK:
                 break
         from_tip = False
+        lam_tan = 0.0
         if kind == EV_ADD and has_tip and sgB > 1.0 - 1e-2:
             # penetration right behind a tip contact: the tip is turning parallel to the plate
             kind = EV_TIP_TO_BODY
@@ -1439,6 +1496,7 @@ def sweep(
                             break
                         kind = EV_ADD
                         from_tip = True
+                        lam_tan = zE[nz_of(n2, tip2, seg2, RIGID) - 1]  # where the tip turned parallel
                         n2, tip2, seg2, pin = _convert(zP, n_int, has_tip, seg, EV_ADD, -1, 1.0 - EPS_TIP, zE)
                         for j in range(MAXZ):
                             e[j] = 0.0
@@ -1477,10 +1535,15 @@ def sweep(
                     status = ST_STEP
                 continue
             ev_kind[nev] = kind
-            ev_lam[nev] = zE[nz_of(n2, tip2, seg2, RIGID) - 1]
+            ev_lam[nev] = lam_tan if from_tip else zE[nz_of(n2, tip2, seg2, RIGID) - 1]
             ev_from[nev] = regime_code(n_int, has_tip, seg, diagA[D_DISTAL], straight)
             ev_to[nev] = regime_code(n2, tip2, seg2, diag[D_DISTAL], straight)
+            for k in range(nev):
+                if ev_kind[k] == kind and abs(ev_lam[k] - ev_lam[nev]) <= 1e-9 * max(1.0, abs(ev_lam[k])):
+                    status = ST_CYCLE
             nev += 1
+            if status != OK:
+                break
             n_int = n2
             has_tip = tip2
             seg = seg2
