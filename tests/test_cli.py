@@ -318,7 +318,7 @@ def test_plot_module_draws_plate_contacts_and_clamp(tmp_path):
     assert ax.get_xlabel() == "x (mm)" and ax.get_ylabel() == "y (mm)"
     assert "line contact" in ax.get_title(loc="left")
     labels = [h.get_label() for h in ax.get_legend().legend_handles]
-    assert {"deformed", "undeformed", "base clamp", "line contact", "contact point"} <= set(labels)
+    assert {"deformed", "undeformed", "base clamp", "flat on the plate", "contact point"} <= set(labels)
     assert any(isinstance(p, Polygon) and p.get_hatch() for p in ax.patches)  # the plate's half-plane
     assert any(isinstance(p, Rectangle) and p.get_hatch() for p in ax.patches)  # the clamp
     # the plate line passes through the contacts, and the rest-shape offset agrees

@@ -285,7 +285,7 @@ def plot_equilibrium(
     ax.plot([0.0], [0.0], marker="o", ms=4.5, color="black", zorder=6)
 
     # contacts
-    point_label, seg_label = "contact point", "line contact"
+    point_label, seg_label = "contact point", "flat on the plate"
     for cn in eq.contacts:
         pos = np.asarray(cn.position, dtype=float) * _MM
         if cn.kind == "segment" and cn.interval is not None:
