@@ -126,3 +126,44 @@ def test_tapered_straight_alpha_zero_starts_on_the_buckled_branch():
     assert np.allclose(sym.base_force[:, 0], imp.base_force[:, 0], rtol=1e-4)
     assert np.allclose(sym.base_moment, imp.base_moment, rtol=1e-3)
     assert np.all(sym.base_moment > 0)  # the side curving toward +y
+
+
+def _first_buckling_load(w):
+    """First buckling load of a clamped-free column by shooting the linear problem with solve_ivp:
+    (EI theta')' = -P theta, theta(0) = 0, EI theta'(L) = 0 (nondimensional, scanned upward)."""
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import brentq
+
+    L = w.length
+
+    def tip_moment(p):
+        def rhs(s, y):  # y = (theta, EI theta')
+            return [y[1] / (w.EI(s * L) / w.EI0), -p * y[0]]
+
+        return solve_ivp(rhs, [0, 1], [0.0, 1.0], rtol=1e-12, atol=1e-14).y[1, -1]
+
+    grid = np.geomspace(1e-3, 5.0, 60)  # ratio 1.16: buckling loads lie further apart
+    v = [tip_moment(p) for p in grid]
+    k = next(i for i in range(len(v) - 1) if v[i] > 0 >= v[i + 1])
+    return brentq(tip_moment, grid[k], grid[k + 1], xtol=1e-14)
+
+
+@pytest.mark.parametrize("q", [1.0, 0.3, 0.06])
+def test_alpha_zero_starts_at_the_first_buckling_load(q):
+    # a strong taper packs the higher buckling modes close above the first: the branch from rest
+    # must start at the lowest one (the q = 0.06 cone has them at 0.031, 0.126, 0.285, ...)
+    from whisker import elastica
+    from whisker.solve import _euler_load
+
+    w = Whisker(0.01, E=3.3e9, base_radius=3e-5, tip_radius=3e-5 * q)
+    p1 = _euler_load(elastica.geo_of(w.tables), 1e-12)
+    assert p1 == pytest.approx(_first_buckling_load(w), rel=1e-8)
+    if q == 1.0:
+        assert p1 == pytest.approx(math.pi**2 / 4, rel=1e-12)
+    # and the path from rest of a slightly curved twin (kappa0 L = 1e-6) follows the same branch
+    imp = Whisker(0.01, E=3.3e9, base_radius=3e-5, tip_radius=3e-5 * q, curvature=1e-6 / 0.01)
+    d = np.array([0.001, 0.01, 0.2]) * w.length
+    a, b = press_batch(w, 0.0, d, method="numeric"), press_batch(imp, 0.0, d)
+    assert a.success.all() and b.success.all()
+    assert np.allclose(a.base_force, b.base_force, rtol=1e-4, atol=0)
+    assert np.allclose(a.base_moment, b.base_moment, rtol=1e-4)

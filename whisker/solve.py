@@ -107,26 +107,32 @@ def _rest(whisker: Whisker):
 
 
 def _euler_load(geo, atol: float) -> float:
-    """Buckling load (nondimensional) of a straight whisker under an axial tip force.
+    """First buckling load (nondimensional) of a straight whisker under an axial tip force.
 
     On the straight state the moment balance ``C(m0, p)`` loses its
-    dependence on ``m0`` at the buckling load: the root of ``dC/dm0``.
+    dependence on ``m0`` at each buckling load: the roots of ``dC/dm0``.  A
+    strong taper packs the higher modes close above the first (a cone with
+    ``r_tip = r_base / 15`` has them at 0.031, 0.126, 0.285, 0.511), so the
+    load is scanned up from zero in 5 % steps (far closer than any two
+    buckling loads) and the first sign change is refined.
     """
     W = elastica._work()
     J = W[5]
 
-    def d_moment(p):
+    def d_moment(p, hmax):
+        # the straight state gives the step control nothing to see: the steps are capped instead,
+        # fine enough (0.005) for the sensitivities near a thin tip when refining
         z = np.zeros(elastica.MAXZ)
         z[1] = p
-        elastica.shoot_w(geo, 1.0, 0.0, -1.0, elastica.RIGID, 0, True, -1, z, W, True, atol, 0.02)
+        elastica.shoot_w(geo, 1.0, 0.0, -1.0, elastica.RIGID, 0, True, -1, z, W, True, atol, hmax)
         return J[0, 0]
 
-    lo, hi = 0.0, 0.5
-    while d_moment(hi) > 0.0:
-        lo, hi = hi, hi * 1.5
+    lo, hi = 0.0, 1e-3
+    while d_moment(hi, 0.02) > 0.0:
+        lo, hi = hi, hi * 1.05
     from scipy.optimize import brentq
 
-    return float(brentq(d_moment, lo, hi, xtol=1e-15, rtol=1e-15))
+    return float(brentq(d_moment, lo, hi, args=(0.005,), xtol=1e-15, rtol=1e-15))
 
 
 def _hermite_xy(sig, x, y, phi, s):
