@@ -106,6 +106,9 @@ def _rest(whisker: Whisker):
     return rest
 
 
+_SQUARE = 1e-15  # plate angle (rad) and curvature x L below which the start is the perfect bifurcation
+
+
 def _euler_load(geo, atol: float) -> float:
     """First buckling load (nondimensional) of a straight whisker under an axial tip force.
 
@@ -180,11 +183,14 @@ def _start(whisker: Whisker, plate: Plate, atol: float) -> _Start:
     if i == len(sig) - 1:
         n_int, has_tip = 0, True
         z0[2] = delta0
-        if a == 0.0 and whisker.is_straight:
-            # symmetric: the branch from rest runs up the straight state to the
-            # Euler load and bifurcates; follow the side curving toward +y
+        k0_bound = float(np.max(np.sum(np.abs(whisker.tables.k0), axis=1)))  # >= max |kappa0| L
+        if abs(a) <= _SQUARE and k0_bound <= _SQUARE:
+            # symmetric: the branch from rest runs up the straight state to the Euler load and
+            # bifurcates; follow the side curving toward +y, or the side a (numerically tiny)
+            # imperfection picks: its corner is far below the first continuation step
             z0[1] = _euler_load(geo, atol)
-            t0[0] = 1.0
+            k0_mean = float(np.sum(whisker.tables.k0[:, 0] * np.diff(whisker.tables.edges)))
+            t0[0] = -1.0 if (a < 0.0 or (a == 0.0 and k0_mean < 0.0)) else 1.0
             use_t0 = True
     elif i == 0:
         n_int, has_tip = 0, True
