@@ -1334,7 +1334,7 @@ def dense_shape(geo, ca, sa, c0, mode, n_int, has_tip, z, atol, nout):
     Also returns the residual there (max-norm) and the diagnostics.
     """
     K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec0 = _work()
-    rec = np.zeros(((MAXI + 2) * MAXST + 2, 5))
+    rec = np.empty(((MAXI + 2) * MAXST + 2, 5))
     ok, nrec = shoot(
         geo,
         ca,
@@ -1367,6 +1367,80 @@ def dense_shape(geo, ca, sa, c0, mode, n_int, has_tip, z, atol, nout):
     if not ok:
         res = np.inf
     return rec[:nrec].copy(), diag.copy(), px.copy(), py.copy(), res
+
+
+@njit(cache=True)
+def resample_nodes(rec, n):
+    """Shape at ``n`` equally spaced arc lengths from the integration nodes ``rec`` (rows ``sigma, x,
+    y, phi, phi'``, ``sigma`` nondecreasing): cubic Hermite interpolation with the exact slopes
+    ``cos phi, sin phi, phi'``; a repeated ``sigma`` keeps its first row.  Rows ``(sigma, x, y, phi)``."""
+    m = rec.shape[0]
+    keep = np.empty(m, np.int64)
+    nk = 0
+    for i in range(m):
+        if nk == 0 or rec[i, 0] > rec[keep[nk - 1], 0]:
+            keep[nk] = i
+            nk += 1
+    out = np.empty((n, 4))
+    s_a = rec[keep[0], 0]
+    s_b = rec[keep[nk - 1], 0]
+    j = 0
+    for k in range(n):
+        s = s_a + (s_b - s_a) * k / (n - 1) if n > 1 else s_a
+        if k == n - 1:
+            s = s_b
+        out[k, 0] = s
+        if nk == 1:
+            out[k, 1] = rec[keep[0], 1]
+            out[k, 2] = rec[keep[0], 2]
+            out[k, 3] = rec[keep[0], 3]
+            continue
+        while j < nk - 2 and rec[keep[j + 1], 0] <= s:
+            j += 1
+        i0 = keep[j]
+        i1 = keep[j + 1]
+        h = rec[i1, 0] - rec[i0, 0]
+        t = (s - rec[i0, 0]) / h
+        t2 = t * t
+        t3 = t2 * t
+        b0 = 2.0 * t3 - 3.0 * t2 + 1.0
+        b1 = (t3 - 2.0 * t2 + t) * h
+        b2 = 3.0 * t2 - 2.0 * t3
+        b3 = (t3 - t2) * h
+        p0 = rec[i0, 3]
+        p1 = rec[i1, 3]
+        out[k, 1] = b0 * rec[i0, 1] + b1 * math.cos(p0) + b2 * rec[i1, 1] + b3 * math.cos(p1)
+        out[k, 2] = b0 * rec[i0, 2] + b1 * math.sin(p0) + b2 * rec[i1, 2] + b3 * math.sin(p1)
+        out[k, 3] = b0 * p0 + b1 * rec[i0, 4] + b2 * p1 + b3 * rec[i1, 4]
+    return out
+
+
+@njit(cache=True)
+def shape_result(geo, ca, sa, c0, n_int, has_tip, z, atol, n_points, straight):
+    """Everything :func:`whisker.solve.press` reports about a solved rigid-loading state, in one call.
+
+    A fresh :func:`dense_shape` integration (its residual is the one reported), the shape resampled
+    at ``n_points`` (:func:`resample_nodes`), the smallest gap to the plate over the nodes and the
+    resampled points, the forces (:func:`unpack`) and the regime code.  Returns ``(shape, diag, px,
+    py, residual, gap_min, m0, ps, ss, ptip, lam, regime)``.
+    """
+    nodes, diag, px, py, res = dense_shape(geo, ca, sa, c0, RIGID, n_int, has_tip, z, atol, 1)
+    if nodes.shape[0] == 0:
+        shape = np.full((n_points, 4), np.nan)
+        res = np.inf
+    else:
+        shape = resample_nodes(nodes, n_points)
+    ps = np.zeros(MAXI + 1)
+    ss = np.zeros(MAXI + 1)
+    m0, ptip, lam = unpack(z, n_int, has_tip, RIGID, ps, ss)
+    c = c0 + lam * ca
+    gmin = np.inf
+    for i in range(nodes.shape[0]):
+        gmin = min(gmin, -ca * nodes[i, 1] + sa * nodes[i, 2] - c)
+    for i in range(shape.shape[0]):
+        gmin = min(gmin, -ca * shape[i, 1] + sa * shape[i, 2] - c)
+    regime = regime_code(n_int, has_tip, diag[D_DISTAL], straight)
+    return shape, diag, px, py, res, gmin, m0, ps[:n_int].copy(), ss[:n_int].copy(), ptip, lam, regime
 
 
 @njit(cache=True)

@@ -261,15 +261,8 @@ def _sweep(whisker: Whisker, st: _Start, d_nd: np.ndarray, atol: float, maxsteps
 
 def _resample(rec: np.ndarray, n_points: int) -> np.ndarray:
     """Shape at ``n_points`` equally spaced arc lengths, by cubic Hermite interpolation of the
-    integration nodes with their exact slopes (``cos phi, sin phi, phi'``)."""
-    sig, keep = np.unique(rec[:, 0], return_index=True)
-    r = rec[keep]
-    s_out = np.linspace(sig[0], sig[-1], max(int(n_points), 2))
-    slopes = (np.cos(r[:, 3]), np.sin(r[:, 3]), r[:, 4])
-    return np.column_stack(
-        [s_out]
-        + [elastica.hermite_eval(sig, r[:, c], d, s_out) for c, d in zip((1, 2, 3), slopes, strict=True)]
-    )
+    integration nodes with their exact slopes (``cos phi, sin phi, phi'``); compiled."""
+    return elastica.resample_nodes(rec, max(int(n_points), 2))
 
 
 def _forces(z, n_int, has_tip):
@@ -299,11 +292,9 @@ def _equilibrium(
             events=ev,
         )
     geo = elastica.geo_of(whisker.tables)
-    nodes, diag, px, py, residual = elastica.dense_shape(
-        geo, st.ca, st.sa, st.c0, elastica.RIGID, n_int, has_tip, z, atol, 1
+    rec, diag, px, py, residual, gap_min, m0, ps, ss, ptip, lam, rcode = elastica.shape_result(
+        geo, st.ca, st.sa, st.c0, n_int, has_tip, z, atol, n_points, whisker.is_straight
     )
-    rec = _resample(nodes, n_points)
-    m0, ps, ss, ptip, lam = _forces(z, n_int, has_tip)
     contacts = []
     distal = diag[elastica.D_DISTAL]
     line = n_int == 1 and not has_tip and distal <= elastica.LINE_TOL
@@ -320,19 +311,17 @@ def _equilibrium(
                 "point", L, None, ptip * nrm * Fs, np.array([diag[elastica.D_X1], diag[elastica.D_Y1]]) * L
             )
         )
-    P = float(np.sum(ps) + ptip)
-    regime = REGIMES[elastica.regime_code(n_int, has_tip, distal, whisker.is_straight)]
+    P = float(sum(ps) + ptip)
+    regime = REGIMES[rcode]
     s, x, y, phi = rec[:, 0] * L, rec[:, 1] * L, rec[:, 2] * L, rec[:, 3]
-    gap = np.concatenate([-st.ca * rec[:, 1] + st.sa * rec[:, 2], -st.ca * nodes[:, 1] + st.sa * nodes[:, 2]])
-    gap -= st.c0 + lam * st.ca
-    forces = np.concatenate([ps, [ptip] if has_tip else []])
+    min_force = min(min(ps, default=np.inf), ptip if has_tip else np.inf)
     success, code, msg = True, 0, "converged"
     rtol = residual_tolerance(atol)
     if residual > rtol:
         success, code, msg = False, 1, f"residual {residual:.2e} exceeds tolerance {rtol:.1e}"
-    elif np.min(gap) < -1e-8:
-        success, code, msg = False, 8, f"shape penetrates the plate by {-np.min(gap) * L:.3g} m"
-    elif forces.size and np.min(forces) < -1e-10:
+    elif gap_min < -1e-8:
+        success, code, msg = False, 8, f"shape penetrates the plate by {-gap_min * L:.3g} m"
+    elif min_force < -1e-10:
         success, code, msg = False, 9, "a contact force is tensile"
     if success and jumped:
         fold = [d for name, d in ev if name == "limit"]
@@ -449,7 +438,8 @@ def press(
         return closed_form.press_straight(whisker, plate, delta, n=n_points)
     st = _start(whisker, plate, atol)
     d = delta / whisker.length
-    _validate_deltas(np.array([d]), st.reach, whisker.length, plate.angle)
+    if not 0.0 <= d < st.reach:
+        _validate_deltas(np.array([d]), st.reach, whisker.length, plate.angle)
     if d < st.delta0:
         return _none_equilibrium(whisker, delta, n_points)
     sw = _sweep(whisker, st, np.array([d]), atol)
