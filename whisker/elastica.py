@@ -295,8 +295,9 @@ def _integrate(
     if adapt:
         # first guess: a step of the order of the local radius
         rloc = 1.0 - (1.0 - q) * min(max(sa, 0.0), 1.0) if lnq != 0.0 else 1.0
-        h = min(hmax, 0.15 * rloc, abs(span))
+        h = min(hmax, 0.1 * rloc, abs(span))
     ntry = 0
+    rejected = False
     while k < nst:
         if adapt:
             hs = min(h, abs(span) * (1.0 - f))
@@ -342,10 +343,15 @@ def _integrate(
                 for i in range(n):
                     Y[i] = Ys[i]
                 h = abs(hh) * max(0.2, 0.9 * err ** (-1.0 / 8.0)) if math.isfinite(err) else 0.25 * abs(hh)
+                rejected = True
                 if ntry > 4 * MAXST or h < 1e-14:
                     return False, nrec
                 continue
-            h = min(hmax, abs(hh) * (min(4.0, 0.9 * err ** (-1.0 / 8.0)) if err > 0.0 else 4.0))
+            # no growth right after a rejection, and a safety factor that keeps rejections rare
+            # (a tapered whisker's error grows along s): fewer tries for about the same mesh
+            fmax = 1.0 if rejected else 4.0
+            rejected = False
+            h = min(hmax, abs(hh) * (min(fmax, 0.8 * err ** (-1.0 / 8.0)) if err > 0.0 else fmax))
             mesh[jseg, k + 1] = f1
         k += 1
         g1 = nx * Y[0] + ny * Y[1] - c
