@@ -805,6 +805,58 @@ def newton(geo, ca, sa, c0, mode, n_int, has_tip, z, e, e0, atol, tol, maxit, W,
 
 
 @njit(cache=True)
+def _correct(geo, ca, sa, c0, n_int, has_tip, z, e, e0, atol, tol, maxit, W, adapt, zP, wt, devmax, sgn):
+    """The corrector of a continuation step: :func:`newton` (rigid loading) from the predictor
+    ``zP`` (= ``z`` on entry), abandoned as soon as an iterate strays more than ``devmax`` (norm
+    weighted by ``wt``) from ``zP``, or stalls, or the determinant of the first Newton matrix
+    ``[J(zP); e]`` has not the sign ``sgn``: with ``e`` along the last tangent (or ``delta``, which
+    grows along it) that is the sign :func:`tangent` would give at the predictor, so the step would
+    cross a fold or a bifurcation.  Returns ``(converged, iterations, residual, deviation)``: the
+    largest deviation of an iterate (0 after a sign change, unless too large anyway), which sizes
+    the retried step."""
+    K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
+    nz = nz_of(n_int, has_tip, RIGID)
+    nu = nz - 1
+    res = 1e300
+    dev = 0.0
+    for it in range(maxit + 1):
+        ok = shoot_w(geo, ca, sa, c0, RIGID, n_int, has_tip, z, W, adapt and it == 0, atol, 1.0)
+        if not ok:
+            return False, it, 1e300, dev
+        ex = -e0
+        for j in range(nz):
+            ex += e[j] * z[j]
+        rprev = res
+        res = abs(ex)
+        for i in range(nu):
+            if not math.isfinite(R[i]):
+                return False, it, 1e300, dev
+            res = max(res, abs(R[i]))
+        if res <= tol:
+            return True, it, res, dev
+        if it == maxit or (it >= 3 and res > 0.5 * rprev):
+            break
+        for i in range(nu):
+            for j in range(nz):
+                A[i, j] = J[i, j]
+            b[i] = -R[i]
+        for j in range(nz):
+            A[nu, j] = e[j]
+        b[nu] = -ex
+        ok, sg = _lu_solve(A, b, nz)
+        if not ok:
+            return False, it, res, dev
+        for j in range(nz):
+            z[j] += b[j]
+            dev = max(dev, wt[j] * abs(z[j] - zP[j]))
+        if it == 0 and sgn != 0.0 and sg != sgn:
+            return False, 1, res, dev if dev > devmax else 0.0
+        if dev > devmax:
+            return False, it + 1, res, dev
+    return False, maxit, res, dev
+
+
+@njit(cache=True)
 def tangent(n_int, has_tip, mode, tref, wt, W, tout):
     """Tangent of the solution curve at the last Newton point, oriented along ``tref``.
 
@@ -1099,8 +1151,26 @@ def sweep(
             atol_s, tol_s, pen_tol, ev_tol = atol, tol, PEN_TOL, 1e-12
         else:
             atol_s, tol_s, pen_tol, ev_tol = max(atol, 1e-9), max(tol, 1e-8), 1e-7, 1e-8
-        ok, it, resB = newton(
-            geo, ca, sa, c0, RIGID, n_int, has_tip, zB, e, e0, atol_s, tol_s, maxit, W, adapt
+        devlim = 0.3 * abs(h) + 1e-9
+        ok, it, resB, devB = _correct(
+            geo,
+            ca,
+            sa,
+            c0,
+            n_int,
+            has_tip,
+            zB,
+            e,
+            e0,
+            atol_s,
+            tol_s,
+            maxit,
+            W,
+            adapt,
+            zP,
+            wt,
+            1.5 * devlim,
+            sgnA,
         )
         nnewt += it + 1
         if ok and adapt:
@@ -1109,10 +1179,10 @@ def sweep(
         if not ok:
             adapt_next = True
         if ok:
-            dev = 0.0
+            devB = 0.0
             for j in range(nz):
-                dev = max(dev, wt[j] * abs(zB[j] - zP[j]))
-            if dev > 0.3 * abs(h) + 1e-9:
+                devB = max(devB, wt[j] * abs(zB[j] - zP[j]))
+            if devB > devlim:
                 ok = False
         if ok:
             ok, sgnB = tangent(n_int, has_tip, RIGID, t, wt, W, tB)
@@ -1127,7 +1197,10 @@ def sweep(
                 out_jumped[itar] = jumped
                 itar += 1
                 continue
+            # a corrector that strayed: the deviation grows like h**2, aim at half the limit
             ds = 0.5 * h
+            if devB > devlim:
+                ds = min(max(0.15 * h * h / devB, 0.1 * h), 0.5 * h)
             if ds < dsmin:
                 status = ST_STEP
             continue
