@@ -145,34 +145,42 @@ def _profiles(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, sig):
 
 # ----------------------------------------------------------------------------- integration
 @njit(cache=True, fastmath=_FM, inline="always")
-def _rhs(ir4, k0, Y, nz, Cm, P, dCm, dP, tx, ty, out, row):
-    c = math.cos(Y[2])
-    s = math.sin(Y[2])
-    tr = tx * Y[0] + ty * Y[1]
-    out[row, 0] = c
-    out[row, 1] = s
-    out[row, 2] = k0 + (Cm - P * tr) * ir4
-    for j in range(nz):
-        sx = Y[3 + j]
-        sy = Y[3 + nz + j]
-        sp = Y[3 + 2 * nz + j]
-        out[row, 3 + j] = -s * sp
-        out[row, 3 + nz + j] = c * sp
-        out[row, 3 + 2 * nz + j] = (dCm[j] - dP[j] * tr - P * (tx * sx + ty * sy)) * ir4
-
-
-@njit(cache=True, fastmath=_FM, inline="always")
 def _rk_step(PR, PK, h, Y, n, nz, Cm, P, dCm, dP, tx, ty, K, Yt):
-    """One DOP853 step of size ``h``; ``PR``/``PK`` hold ``1/rho**4`` and ``k0`` at the stages."""
+    """One DOP853 step of size ``h``; ``PR``/``PK`` hold ``1/rho**4`` and ``k0`` at the stages.
+
+    The right-hand side is ``x' = cos phi``, ``y' = sin phi``,
+    ``phi' = k0 + (Cm - P tau . r) / rho**4``, with its linearisation for the sensitivity
+    columns.  Each stage computes the base state ``(x, y, phi)`` first: only it feeds the next
+    stage (through ``sin``/``cos``), so a stage's sensitivities overlap the next stage's chain
+    (~10 % faster than one loop over all columns).  ``Yt`` is unused."""
     for i in range(_NS):
-        for k in range(n):
-            Yt[k] = Y[k]
+        y0 = Y[0]
+        y1 = Y[1]
+        y2 = Y[2]
         for j in range(i):
             a = h * _A[i, j]
-            if a != 0.0:
-                for k in range(n):
-                    Yt[k] += a * K[j, k]
-        _rhs(PR[i], PK[i], Yt, nz, Cm, P, dCm, dP, tx, ty, K, i)
+            y0 += a * K[j, 0]
+            y1 += a * K[j, 1]
+            y2 += a * K[j, 2]
+        c = math.cos(y2)
+        s = math.sin(y2)
+        tr = tx * y0 + ty * y1
+        ir4 = PR[i]
+        K[i, 0] = c
+        K[i, 1] = s
+        K[i, 2] = PK[i] + (Cm - P * tr) * ir4
+        for m in range(nz):
+            sx = Y[3 + m]
+            sy = Y[3 + nz + m]
+            sp = Y[3 + 2 * nz + m]
+            for j in range(i):
+                a = h * _A[i, j]
+                sx += a * K[j, 3 + m]
+                sy += a * K[j, 3 + nz + m]
+                sp += a * K[j, 3 + 2 * nz + m]
+            K[i, 3 + m] = -s * sp
+            K[i, 3 + nz + m] = c * sp
+            K[i, 3 + 2 * nz + m] = (dCm[m] - dP[m] * tr - P * (tx * sx + ty * sy)) * ir4
     for i in range(_NS):
         bh = h * _B[i]
         if bh != 0.0:
