@@ -1109,6 +1109,7 @@ def sweep(
     nnewt = 0
     zAd = np.zeros(MAXZ)
     tprev = np.zeros(MAXZ)
+    zprev = np.zeros(MAXZ)
     hprev = 0.0
     adapt_next = True
     while status == OK and itar < ntar:
@@ -1136,12 +1137,38 @@ def sweep(
         h = (lamT - lamA) / t[il] if land else ds
         # second-order predictor: the change of the tangent over the last step gives the curvature
         cq = 0.5 * h * h / hprev if hprev > 0.0 else 0.0
+        # landing after a step on the same smooth stretch (no fold near): cubic Hermite in delta
+        # through the last two points and their tangents, weight-free and O(d delta^4)
+        dlp = lamA - zprev[il]
+        herm = (
+            land
+            and hprev > 0.0
+            and dlp > 0.0
+            and lamT - lamA <= 2.0 * dlp
+            and tprev[il] > 0.05
+            and t[il] > 0.05
+            and 0.5 * tprev[il] < t[il] < 2.0 * tprev[il]
+        )
+        if herm:
+            u = 1.0 + (lamT - lamA) / dlp
+            u2 = u * u
+            u3 = u2 * u
+            b00 = 2.0 * u3 - 3.0 * u2 + 1.0
+            b10 = (u3 - 2.0 * u2 + u) * dlp / tprev[il]
+            b01 = 3.0 * u2 - 2.0 * u3
+            b11 = (u3 - u2) * dlp / t[il]
         dist = 0.0
         for j in range(nz):
-            zP[j] = z[j] + h * t[j] + cq * (t[j] - tprev[j])
+            if herm:
+                zP[j] = b00 * zprev[j] + b10 * tprev[j] + b01 * z[j] + b11 * t[j]
+            else:
+                zP[j] = z[j] + h * t[j] + cq * (t[j] - tprev[j])
             dist = max(dist, wt[j] * abs(zP[j] - zAd[j]))
             zB[j] = zP[j]
             e[j] = 0.0
+        if herm:
+            zP[il] = lamT
+            zB[il] = lamT
         # integration steps are re-chosen for every result and when the state has moved on;
         # intermediate steps reuse them
         adapt = land or adapt_next or dist > 0.02
@@ -1377,6 +1404,7 @@ def sweep(
             nev += 1
             if t[il] > 0.0:
                 jumped = True
+        _copy(z, zprev, MAXZ)
         _copy(zB, z, MAXZ)
         _weights(z, n_int, has_tip, wt)
         ok, sgnB = tangent(n_int, has_tip, RIGID, t, wt, W, tB)
