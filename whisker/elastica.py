@@ -1559,6 +1559,28 @@ def shape_result(geo, ca, sa, c0, n_int, has_tip, z, atol, n_points, straight):
 
 
 @njit(cache=True)
+def forces_batch(Z, n_int, has_tip):
+    """Per row of sweep results: base moment, total contact force and the first interior contact's
+    arc length (NaN without one), by :func:`unpack`."""
+    n = Z.shape[0]
+    m0 = np.empty(n)
+    P = np.empty(n)
+    s1 = np.full(n, np.nan)
+    ps = np.zeros(MAXI + 1)
+    ss = np.zeros(MAXI + 1)
+    for k in range(n):
+        m, ptip, _l = unpack(Z[k], n_int[k], has_tip[k], RIGID, ps, ss)
+        tot = ptip
+        for i in range(n_int[k]):
+            tot += ps[i]
+        m0[k] = m
+        P[k] = tot
+        if n_int[k] > 0:
+            s1[k] = ss[0]
+    return m0, P, s1
+
+
+@njit(cache=True)
 def _rest(geo, nout):
     rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab = geo
     K = np.zeros((_NS + 1, 3))

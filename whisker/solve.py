@@ -568,14 +568,10 @@ def press_batch(
             act = order[dn[order] >= st.delta0]
             sw = _sweep(whisker, st, dn[act], atol)
             sel = idx[act]
-            nint, has_tip = sw.n_int, sw.has_tip
-            P = np.zeros(len(act))
-            for k in range(len(act)):
-                m0, ps, ss, ptip, _ = _forces(sw.z[k], int(nint[k]), bool(has_tip[k]))
-                P[k] = ps.sum() + ptip
-                mom[sel[k]] = m0
-                if sw.regime[k] == 3:
-                    bl[sel[k]] = (1.0 - ss[0]) * L
+            m0, P, s1 = elastica.forces_batch(sw.z, sw.n_int, sw.has_tip)
+            mom[sel] = m0
+            line = sw.regime == 3
+            bl[sel[line]] = (1.0 - s1[line]) * L
             fx[sel], fy[sel] = -st.ca * P, st.sa * P
             reg[sel] = sw.regime
             tip[sel] = sw.tip_angle
