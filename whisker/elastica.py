@@ -1186,6 +1186,8 @@ def sweep(
             atol_s, tol_s, pen_tol, ev_tol = atol, tol, PEN_TOL, 1e-12
         else:
             atol_s, tol_s, pen_tol, ev_tol = max(atol, 1e-9), max(tol, 1e-8), 1e-7, 1e-8
+        # a result carries no tensile force at all: a negative one, however small, is a loss event
+        pf_tol = 0.0 if land else ev_tol
         devlim = 0.3 * abs(h) + 1e-9
         ok, it, resB, devB = _correct(
             geo,
@@ -1254,11 +1256,11 @@ def sweep(
         idx = -1
         frac = 2.0
         for i in range(n_int):
-            if psB[i] < -ev_tol:
+            if psB[i] < -pf_tol:
                 f = psA[i] / (psA[i] - psB[i])
                 if f < frac:
                     frac, kind, idx = f, EV_LOSE, i
-        if has_tip and ptB < -ev_tol:
+        if has_tip and ptB < -pf_tol:
             f = ptA / (ptA - ptB)
             if f < frac:
                 frac, kind, idx = f, EV_LOSE, n_int
