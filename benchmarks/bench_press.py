@@ -11,6 +11,9 @@ Run: ``python benchmarks/bench_press.py [--full]``
    whisker (closed form) and the tapered curved whisker (continuation).
 3. Peak memory of a batch of 10**5 equilibria (closed form; ``--full`` also
    runs the tapered curved whisker).
+
+Times are the best of several repeats (wall clock), so that load from other
+processes on a shared machine inflates neither side of a ratio.
 """
 
 from __future__ import annotations
@@ -25,6 +28,8 @@ import numpy as np
 from whisker import Plate, Whisker, press, press_batch
 from whisker.baseline import bvp_tip
 from whisker.solve import _start
+
+REPEATS = 5  # best of, for the single-press timings
 
 
 def wrench_error(eq, ref):
@@ -54,14 +59,20 @@ def bench_single(w):
         n_ok += 1
         for label, kw in (("default", {}), ("atol=1e-7", {"atol": 1e-7})):
             press(w, Plate(a), d * w.length, **kw)
-            t0 = time.perf_counter()
-            for _ in range(20):
-                eq = press(w, Plate(a), d * w.length, **kw)
-            rows[label][0].append((time.perf_counter() - t0) / 20)
+            best = math.inf
+            for _ in range(REPEATS):
+                t0 = time.perf_counter()
+                for _ in range(10):
+                    eq = press(w, Plate(a), d * w.length, **kw)
+                best = min(best, (time.perf_counter() - t0) / 10)
+            rows[label][0].append(best)
             rows[label][1].append(wrench_error(eq, ref))
-        t0 = time.perf_counter()
-        ok, F, M = bvp_press(w, a, d * w.length)
-        t_bvp.append(time.perf_counter() - t0)
+        best = math.inf
+        for _ in range(3):
+            t0 = time.perf_counter()
+            ok, F, M = bvp_press(w, a, d * w.length)
+            best = min(best, time.perf_counter() - t0)
+        t_bvp.append(best)
         err = max(
             np.max(np.abs(F - ref.base_force)) / np.hypot(*ref.base_force),
             abs(M - ref.base_moment) / abs(ref.base_moment),
@@ -91,9 +102,11 @@ def grid(w, n=50):
 def bench_batch(w, label, goal_ms, method="auto"):
     A, D = grid(w)
     press_batch(w, A, D, method=method)
-    t0 = time.perf_counter()
-    r = press_batch(w, A, D, method=method)
-    dt = time.perf_counter() - t0
+    dt = math.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        r = press_batch(w, A, D, method=method)
+        dt = min(dt, time.perf_counter() - t0)
     per = dt / r.success.size * 1e6
     print(
         f"batch of {r.success.size} ({label}): {dt * 1e3:8.1f} ms ({per:.1f} us/point), "
