@@ -193,34 +193,42 @@ def _flat_moment(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, sig):
 
 # ----------------------------------------------------------------------------- integration
 @njit(cache=True, fastmath=_FM, inline="always")
-def _rhs(ir4, k0, Y, nz, Cm, P, dCm, dP, tx, ty, out, row):
-    c = math.cos(Y[2])
-    s = math.sin(Y[2])
-    tr = tx * Y[0] + ty * Y[1]
-    out[row, 0] = c
-    out[row, 1] = s
-    out[row, 2] = k0 + (Cm - P * tr) * ir4
-    for j in range(nz):
-        sx = Y[3 + j]
-        sy = Y[3 + nz + j]
-        sp = Y[3 + 2 * nz + j]
-        out[row, 3 + j] = -s * sp
-        out[row, 3 + nz + j] = c * sp
-        out[row, 3 + 2 * nz + j] = (dCm[j] - dP[j] * tr - P * (tx * sx + ty * sy)) * ir4
-
-
-@njit(cache=True, fastmath=_FM, inline="always")
 def _rk_step(PR, PK, h, Y, n, nz, Cm, P, dCm, dP, tx, ty, K, Yt):
-    """One DOP853 step of size ``h``; ``PR``/``PK`` hold ``1/rho**4`` and ``k0`` at the stages."""
+    """One DOP853 step of size ``h``; ``PR``/``PK`` hold ``1/rho**4`` and ``k0`` at the stages.
+
+    The right-hand side is ``x' = cos phi``, ``y' = sin phi``,
+    ``phi' = k0 + (Cm - P tau . r) / rho**4``, with its linearisation for the sensitivity
+    columns.  Each stage computes the base state ``(x, y, phi)`` first: only it feeds the next
+    stage (through ``sin``/``cos``), so a stage's sensitivities overlap the next stage's chain
+    (~10 % faster than one loop over all columns).  ``Yt`` is unused."""
     for i in range(_NS):
-        for k in range(n):
-            Yt[k] = Y[k]
+        y0 = Y[0]
+        y1 = Y[1]
+        y2 = Y[2]
         for j in range(i):
             a = h * _A[i, j]
-            if a != 0.0:
-                for k in range(n):
-                    Yt[k] += a * K[j, k]
-        _rhs(PR[i], PK[i], Yt, nz, Cm, P, dCm, dP, tx, ty, K, i)
+            y0 += a * K[j, 0]
+            y1 += a * K[j, 1]
+            y2 += a * K[j, 2]
+        c = math.cos(y2)
+        s = math.sin(y2)
+        tr = tx * y0 + ty * y1
+        ir4 = PR[i]
+        K[i, 0] = c
+        K[i, 1] = s
+        K[i, 2] = PK[i] + (Cm - P * tr) * ir4
+        for m in range(nz):
+            sx = Y[3 + m]
+            sy = Y[3 + nz + m]
+            sp = Y[3 + 2 * nz + m]
+            for j in range(i):
+                a = h * _A[i, j]
+                sx += a * K[j, 3 + m]
+                sy += a * K[j, 3 + nz + m]
+                sp += a * K[j, 3 + 2 * nz + m]
+            K[i, 3 + m] = -s * sp
+            K[i, 3 + nz + m] = c * sp
+            K[i, 3 + 2 * nz + m] = (dCm[m] - dP[m] * tr - P * (tx * sx + ty * sy)) * ir4
     for i in range(_NS):
         bh = h * _B[i]
         if bh != 0.0:
@@ -343,8 +351,9 @@ def _integrate(
     if adapt:
         # first guess: a step of the order of the local radius
         rloc = 1.0 - (1.0 - q) * min(max(sa, 0.0), 1.0) if lnq != 0.0 else 1.0
-        h = min(hmax, 0.15 * rloc, abs(span))
+        h = min(hmax, 0.1 * rloc, abs(span))
     ntry = 0
+    rejected = False
     while k < nst:
         if adapt:
             hs = min(h, abs(span) * (1.0 - f))
@@ -390,10 +399,15 @@ def _integrate(
                 for i in range(n):
                     Y[i] = Ys[i]
                 h = abs(hh) * max(0.2, 0.9 * err ** (-1.0 / 8.0)) if math.isfinite(err) else 0.25 * abs(hh)
+                rejected = True
                 if ntry > 4 * MAXST or h < 1e-14:
                     return False, nrec
                 continue
-            h = min(hmax, abs(hh) * (min(4.0, 0.9 * err ** (-1.0 / 8.0)) if err > 0.0 else 4.0))
+            # no growth right after a rejection, and a safety factor that keeps rejections rare
+            # (a tapered whisker's error grows along s): fewer tries for about the same mesh
+            fmax = 1.0 if rejected else 4.0
+            rejected = False
+            h = min(hmax, abs(hh) * (min(fmax, 0.8 * err ** (-1.0 / 8.0)) if err > 0.0 else fmax))
             mesh[jseg, k + 1] = f1
         k += 1
         g1 = nx * Y[0] + ny * Y[1] - c
@@ -945,6 +959,58 @@ def newton(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, e, e0, atol, tol, maxi
 
 
 @njit(cache=True)
+def _correct(geo, ca, sa, c0, n_int, has_tip, seg, z, e, e0, atol, tol, maxit, W, adapt, zP, wt, devmax, sgn):
+    """The corrector of a continuation step: :func:`newton` (rigid loading) from the predictor
+    ``zP`` (= ``z`` on entry), abandoned as soon as an iterate strays more than ``devmax`` (norm
+    weighted by ``wt``) from ``zP``, or stalls, or the determinant of the first Newton matrix
+    ``[J(zP); e]`` has not the sign ``sgn``: with ``e`` along the last tangent (or ``delta``, which
+    grows along it) that is the sign :func:`tangent` would give at the predictor, so the step would
+    cross a fold or a bifurcation.  Returns ``(converged, iterations, residual, deviation)``: the
+    largest deviation of an iterate (0 after a sign change, unless too large anyway), which sizes
+    the retried step."""
+    K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
+    nz = nz_of(n_int, has_tip, seg, RIGID)
+    nu = nz - 1
+    res = 1e300
+    dev = 0.0
+    for it in range(maxit + 1):
+        ok = shoot_w(geo, ca, sa, c0, RIGID, n_int, has_tip, seg, z, W, adapt and it == 0, atol, 1.0)
+        if not ok:
+            return False, it, 1e300, dev
+        ex = -e0
+        for j in range(nz):
+            ex += e[j] * z[j]
+        rprev = res
+        res = abs(ex)
+        for i in range(nu):
+            if not math.isfinite(R[i]):
+                return False, it, 1e300, dev
+            res = max(res, abs(R[i]))
+        if res <= tol:
+            return True, it, res, dev
+        if it == maxit or (it >= 3 and res > 0.5 * rprev):
+            break
+        for i in range(nu):
+            for j in range(nz):
+                A[i, j] = J[i, j]
+            b[i] = -R[i]
+        for j in range(nz):
+            A[nu, j] = e[j]
+        b[nu] = -ex
+        ok, sg = _lu_solve(A, b, nz)
+        if not ok:
+            return False, it, res, dev
+        for j in range(nz):
+            z[j] += b[j]
+            dev = max(dev, wt[j] * abs(z[j] - zP[j]))
+        if it == 0 and sgn != 0.0 and sg != sgn:
+            return False, 1, res, dev if dev > devmax else 0.0
+        if dev > devmax:
+            return False, it + 1, res, dev
+    return False, maxit, res, dev
+
+
+@njit(cache=True)
 def tangent(n_int, has_tip, seg, mode, tref, wt, W, tout):
     """Tangent of the solution curve at the last Newton point, oriented along ``tref``.
 
@@ -1251,6 +1317,7 @@ def sweep(
     nnewt = 0
     zAd = np.zeros(MAXZ)
     tprev = np.zeros(MAXZ)
+    zprev = np.zeros(MAXZ)
     hprev = 0.0
     adapt_next = True
     while status == OK and itar < ntar:
@@ -1279,12 +1346,38 @@ def sweep(
         h = (lamT - lamA) / t[il] if land else ds
         # second-order predictor: the change of the tangent over the last step gives the curvature
         cq = 0.5 * h * h / hprev if hprev > 0.0 else 0.0
+        # landing after a step on the same smooth stretch (no fold near): cubic Hermite in delta
+        # through the last two points and their tangents, weight-free and O(d delta^4)
+        dlp = lamA - zprev[il]
+        herm = (
+            land
+            and hprev > 0.0
+            and dlp > 0.0
+            and lamT - lamA <= 2.0 * dlp
+            and tprev[il] > 0.05
+            and t[il] > 0.05
+            and 0.5 * tprev[il] < t[il] < 2.0 * tprev[il]
+        )
+        if herm:
+            u = 1.0 + (lamT - lamA) / dlp
+            u2 = u * u
+            u3 = u2 * u
+            b00 = 2.0 * u3 - 3.0 * u2 + 1.0
+            b10 = (u3 - 2.0 * u2 + u) * dlp / tprev[il]
+            b01 = 3.0 * u2 - 2.0 * u3
+            b11 = (u3 - u2) * dlp / t[il]
         dist = 0.0
         for j in range(nz):
-            zP[j] = z[j] + h * t[j] + cq * (t[j] - tprev[j])
+            if herm:
+                zP[j] = b00 * zprev[j] + b10 * tprev[j] + b01 * z[j] + b11 * t[j]
+            else:
+                zP[j] = z[j] + h * t[j] + cq * (t[j] - tprev[j])
             dist = max(dist, wt[j] * abs(zP[j] - zAd[j]))
             zB[j] = zP[j]
             e[j] = 0.0
+        if herm:
+            zP[il] = lamT
+            zB[il] = lamT
         # integration steps are re-chosen for every result and when the state has moved on;
         # intermediate steps reuse them
         adapt = land or adapt_next or dist > 0.02
@@ -1302,8 +1395,29 @@ def sweep(
             atol_s, tol_s, pen_tol, ev_tol = atol, tol, PEN_TOL, 1e-12
         else:
             atol_s, tol_s, pen_tol, ev_tol = max(atol, 1e-9), max(tol, 1e-8), 1e-7, 1e-8
-        ok, it, resB = newton(
-            geo, ca, sa, c0, RIGID, n_int, has_tip, seg, zB, e, e0, atol_s, tol_s, maxit, W, adapt
+        # a result carries no tensile force at all: a negative one, however small, is a loss event
+        pf_tol = 0.0 if land else ev_tol
+        devlim = 0.3 * abs(h) + 1e-9
+        ok, it, resB, devB = _correct(
+            geo,
+            ca,
+            sa,
+            c0,
+            n_int,
+            has_tip,
+            seg,
+            zB,
+            e,
+            e0,
+            atol_s,
+            tol_s,
+            maxit,
+            W,
+            adapt,
+            zP,
+            wt,
+            1.5 * devlim,
+            sgnA,
         )
         nnewt += it + 1
         if ok and adapt:
@@ -1312,10 +1426,10 @@ def sweep(
         if not ok:
             adapt_next = True
         if ok:
-            dev = 0.0
+            devB = 0.0
             for j in range(nz):
-                dev = max(dev, wt[j] * abs(zB[j] - zP[j]))
-            if dev > 0.3 * abs(h) + 1e-9:
+                devB = max(devB, wt[j] * abs(zB[j] - zP[j]))
+            if devB > devlim:
                 ok = False
         if ok:
             ok, sgnB = tangent(n_int, has_tip, seg, RIGID, t, wt, W, tB)
@@ -1345,7 +1459,10 @@ def sweep(
                 out_jumped[itar] = jumped
                 itar += 1
                 continue
+            # a corrector that strayed: the deviation grows like h**2, aim at half the limit
             ds = 0.5 * h
+            if devB > devlim:
+                ds = min(max(0.15 * h * h / devB, 0.1 * h), 0.5 * h)
             if ds < dsmin:
                 status = ST_STEP
             continue
@@ -1364,7 +1481,7 @@ def sweep(
         idx = -1
         frac = 2.0
         for i in range(n_int):
-            if i != seg and psB[i] < -ev_tol:
+            if i != seg and psB[i] < -pf_tol:
                 f = psA[i] / (psA[i] - psB[i])
                 if f < frac:
                     frac, kind, idx = f, EV_LOSE, i
@@ -1380,7 +1497,7 @@ def sweep(
             f = lA / (lA - (s2B - ssB[seg]))
             if f < frac:
                 frac, kind, idx = f, EV_SHRINK, seg
-        if has_tip and ptB < -ev_tol:
+        if has_tip and ptB < -pf_tol:
             f = ptA / (ptA - ptB)
             if f < frac:
                 frac, kind, idx = f, EV_LOSE, n_int
@@ -1565,6 +1682,7 @@ def sweep(
             nev += 1
             if t[il] > 0.0:
                 jumped = True
+        _copy(z, zprev, MAXZ)
         _copy(zB, z, MAXZ)
         _weights(z, n_int, has_tip, wt)
         ok, sgnB = tangent(n_int, has_tip, seg, RIGID, t, wt, W, tB)
@@ -1608,7 +1726,7 @@ def dense_shape(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, atol, nout):
     Also returns the residual there (max-norm) and the diagnostics.
     """
     K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec0 = _work()
-    rec = np.zeros(((MAXI + 2) * MAXST + 2, 5))
+    rec = np.empty(((MAXI + 2) * MAXST + 2, 5))
     ok, nrec = shoot(
         geo,
         ca,
@@ -1642,6 +1760,119 @@ def dense_shape(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, atol, nout):
     if not ok:
         res = np.inf
     return rec[:nrec].copy(), diag.copy(), px.copy(), py.copy(), res
+
+
+@njit(cache=True)
+def resample_nodes(rec, n):
+    """Shape at ``n`` equally spaced arc lengths from the integration nodes ``rec`` (rows ``sigma, x,
+    y, phi, phi'``, ``sigma`` nondecreasing): cubic Hermite interpolation with the exact slopes
+    ``cos phi, sin phi, phi'``; a repeated ``sigma`` keeps its first row.  Rows ``(sigma, x, y, phi)``."""
+    m = rec.shape[0]
+    keep = np.empty(m, np.int64)
+    nk = 0
+    for i in range(m):
+        if nk == 0 or rec[i, 0] > rec[keep[nk - 1], 0]:
+            keep[nk] = i
+            nk += 1
+    out = np.empty((n, 4))
+    s_a = rec[keep[0], 0]
+    s_b = rec[keep[nk - 1], 0]
+    j = 0
+    for k in range(n):
+        s = s_a + (s_b - s_a) * k / (n - 1) if n > 1 else s_a
+        if k == n - 1:
+            s = s_b
+        out[k, 0] = s
+        if nk == 1:
+            out[k, 1] = rec[keep[0], 1]
+            out[k, 2] = rec[keep[0], 2]
+            out[k, 3] = rec[keep[0], 3]
+            continue
+        while j < nk - 2 and rec[keep[j + 1], 0] <= s:
+            j += 1
+        i0 = keep[j]
+        i1 = keep[j + 1]
+        h = rec[i1, 0] - rec[i0, 0]
+        t = (s - rec[i0, 0]) / h
+        t2 = t * t
+        t3 = t2 * t
+        b0 = 2.0 * t3 - 3.0 * t2 + 1.0
+        b1 = (t3 - 2.0 * t2 + t) * h
+        b2 = 3.0 * t2 - 2.0 * t3
+        b3 = (t3 - t2) * h
+        p0 = rec[i0, 3]
+        p1 = rec[i1, 3]
+        out[k, 1] = b0 * rec[i0, 1] + b1 * math.cos(p0) + b2 * rec[i1, 1] + b3 * math.cos(p1)
+        out[k, 2] = b0 * rec[i0, 2] + b1 * math.sin(p0) + b2 * rec[i1, 2] + b3 * math.sin(p1)
+        out[k, 3] = b0 * p0 + b1 * rec[i0, 4] + b2 * p1 + b3 * rec[i1, 4]
+    return out
+
+
+@njit(cache=True)
+def shape_result(geo, ca, sa, c0, n_int, has_tip, seg, z, atol, n_points, straight):
+    """Everything :func:`whisker.solve.press` reports about a solved rigid-loading state, in one call.
+
+    A fresh :func:`dense_shape` integration (its residual is the one reported), the shape resampled
+    at ``n_points`` (:func:`resample_nodes`), the smallest gap to the plate over the nodes and the
+    resampled points, the forces (:func:`unpack`) and the regime code.  Returns ``(shape, nodes,
+    diag, px, py, residual, gap_min, m0, ps, ss, ptip, s2, lam, regime)``.
+    """
+    nodes, diag, px, py, res = dense_shape(geo, ca, sa, c0, RIGID, n_int, has_tip, seg, z, atol, 1)
+    if nodes.shape[0] == 0:
+        shape = np.full((n_points, 4), np.nan)
+        res = np.inf
+    else:
+        shape = resample_nodes(nodes, n_points)
+    ps = np.zeros(MAXI + 1)
+    ss = np.zeros(MAXI + 1)
+    m0, ptip, s2, lam = unpack(z, n_int, has_tip, seg, RIGID, ps, ss)
+    c = c0 + lam * ca
+    gmin = np.inf
+    for i in range(nodes.shape[0]):
+        gmin = min(gmin, -ca * nodes[i, 1] + sa * nodes[i, 2] - c)
+    for i in range(shape.shape[0]):
+        gmin = min(gmin, -ca * shape[i, 1] + sa * shape[i, 2] - c)
+    regime = regime_code(n_int, has_tip, seg, diag[D_DISTAL], straight)
+    return (
+        shape,
+        nodes,
+        diag,
+        px,
+        py,
+        res,
+        gmin,
+        m0,
+        ps[:n_int].copy(),
+        ss[:n_int].copy(),
+        ptip,
+        s2,
+        lam,
+        regime,
+    )
+
+
+@njit(cache=True)
+def forces_batch(Z, n_int, has_tip, seg, regime):
+    """Per row of sweep results: base moment, total contact force and the length lying flat on
+    the plate (a line contact's or a flat segment's; 0 if none), by :func:`unpack`."""
+    n = Z.shape[0]
+    m0 = np.empty(n)
+    P = np.empty(n)
+    flat = np.zeros(n)
+    ps = np.zeros(MAXI + 1)
+    ss = np.zeros(MAXI + 1)
+    for k in range(n):
+        m, ptip, s2, _l = unpack(Z[k], n_int[k], has_tip[k], seg[k], RIGID, ps, ss)
+        tot = ptip
+        for i in range(n_int[k]):
+            tot += ps[i]
+        m0[k] = m
+        P[k] = tot
+        if seg[k] >= 0:
+            flat[k] = s2 - ss[seg[k]]
+        elif regime[k] == 3:
+            flat[k] = 1.0 - ss[0]
+    return m0, P, flat
 
 
 @njit(cache=True)

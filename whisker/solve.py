@@ -283,15 +283,8 @@ def _sweep(whisker: Whisker, st: _Start, d_nd: np.ndarray, atol: float, maxsteps
 
 def _resample(rec: np.ndarray, n_points: int) -> np.ndarray:
     """Shape at ``n_points`` equally spaced arc lengths, by cubic Hermite interpolation of the
-    integration nodes with their exact slopes (``cos phi, sin phi, phi'``)."""
-    sig, keep = np.unique(rec[:, 0], return_index=True)
-    r = rec[keep]
-    s_out = np.linspace(sig[0], sig[-1], max(int(n_points), 2))
-    slopes = (np.cos(r[:, 3]), np.sin(r[:, 3]), r[:, 4])
-    return np.column_stack(
-        [s_out]
-        + [elastica.hermite_eval(sig, r[:, c], d, s_out) for c, d in zip((1, 2, 3), slopes, strict=True)]
-    )
+    integration nodes with their exact slopes (``cos phi, sin phi, phi'``); compiled."""
+    return elastica.resample_nodes(rec, max(int(n_points), 2))
 
 
 @dataclass(frozen=True)
@@ -361,14 +354,11 @@ def _equilibrium(
             events=ev,
         )
     geo = elastica.geo_of(whisker.tables)
-    nodes, diag, px, py, residual = elastica.dense_shape(
-        geo, st.ca, st.sa, st.c0, elastica.RIGID, n_int, has_tip, seg, z, atol, 1
+    rec, nodes, diag, px, py, residual, gap_min, m0, ps, ss, ptip, s2, lam, regime_id = elastica.shape_result(
+        geo, st.ca, st.sa, st.c0, n_int, has_tip, seg, z, atol, n_points, whisker.is_straight
     )
-    rec = _resample(nodes, n_points)
-    fz = _forces(z, n_int, has_tip, seg)
+    fz = _Forces(m0, ps, ss, ptip, seg, s2, lam)
     contacts = []
-    distal = diag[elastica.D_DISTAL]
-    regime_id = elastica.regime_code(n_int, has_tip, seg, distal, whisker.is_straight)
     for i in range(n_int):
         f = fz.ps[i] * nrm * Fs
         r1 = np.array([px[i], py[i]])
@@ -391,18 +381,16 @@ def _equilibrium(
         )
     regime = REGIMES[regime_id]
     s, x, y, phi = rec[:, 0] * L, rec[:, 1] * L, rec[:, 2] * L, rec[:, 3]
-    gap = np.concatenate([-st.ca * rec[:, 1] + st.sa * rec[:, 2], -st.ca * nodes[:, 1] + st.sa * nodes[:, 2]])
-    gap -= st.c0 + fz.lam * st.ca
-    forces = np.concatenate([fz.ps, [fz.ptip] if has_tip else []])
-    if seg >= 0:
-        forces = np.concatenate([forces, [diag[elastica.D_P1], diag[elastica.D_P2], diag[elastica.D_QMIN]]])
+    min_force = min(min(ps, default=np.inf), ptip if has_tip else np.inf)
+    if seg >= 0:  # the segment's end forces and its pressure
+        min_force = min(min_force, diag[elastica.D_P1], diag[elastica.D_P2], diag[elastica.D_QMIN])
     success, code, msg = True, 0, "converged"
     rtol = residual_tolerance(atol)
     if residual > rtol:
         success, code, msg = False, 1, f"residual {residual:.2e} exceeds tolerance {rtol:.1e}"
-    elif np.min(gap) < -1e-8:
-        success, code, msg = False, 8, f"shape penetrates the plate by {-np.min(gap) * L:.3g} m"
-    elif forces.size and np.min(forces) < -1e-10:
+    elif gap_min < -1e-8:
+        success, code, msg = False, 8, f"shape penetrates the plate by {-gap_min * L:.3g} m"
+    elif min_force < -1e-10:
         success, code, msg = False, 9, "a contact force is tensile"
     if success and jumped:
         fold = [d for name, d in ev if name == "limit"]
@@ -519,7 +507,8 @@ def press(
         return closed_form.press_straight(whisker, plate, delta, n=n_points)
     st = _start(whisker, plate, atol)
     d = delta / whisker.length
-    _validate_deltas(np.array([d]), st.reach, whisker.length, plate.angle)
+    if not 0.0 <= d < st.reach:
+        _validate_deltas(np.array([d]), st.reach, whisker.length, plate.angle)
     if d < st.delta0:
         return _none_equilibrium(whisker, delta, n_points)
     sw = _sweep(whisker, st, np.array([d]), atol)
@@ -649,12 +638,9 @@ def press_batch(
             act = order[dn[order] >= st.delta0]
             sw = _sweep(whisker, st, dn[act], atol)
             sel = idx[act]
-            P = np.zeros(len(act))
-            for k in range(len(act)):
-                fz = _forces(sw.z[k], int(sw.n_int[k]), bool(sw.has_tip[k]), int(sw.seg[k]))
-                P[k] = fz.total
-                mom[sel[k]] = fz.m0
-                bl[sel[k]] = fz.flat_length(int(sw.regime[k])) * L
+            m0, P, flat = elastica.forces_batch(sw.z, sw.n_int, sw.has_tip, sw.seg, sw.regime)
+            mom[sel] = m0
+            bl[sel] = flat * L
             fx[sel], fy[sel] = -st.ca * P, st.sa * P
             reg[sel] = sw.regime
             tip[sel] = sw.tip_angle
