@@ -136,8 +136,12 @@ def segment_lengths(length: float, segments: int, grading: float = 1.0) -> np.nd
     return length * w / w.sum()
 
 
-def discretize(whisker, segments: int, grading: float = 1.0) -> RodGeometry:
-    """Discretise ``whisker`` into ``segments`` edges (graded by ``grading``); see the module docstring."""
+def discretize(whisker, segments: int, grading: float = 1.0, clamp_correction: float = 0.0) -> RodGeometry:
+    """Discretise ``whisker`` into ``segments`` edges (graded by ``grading``); see the module docstring.
+
+    ``clamp_correction`` ``b`` moves compliance ``b h / EI`` from the clamp vertex to the next one
+    (``b = 1/12`` is the Gregory end correction of the trapezoidal rule the vertex springs are).
+    """
     N = check_segments(segments)
     L = whisker.length
     lens = segment_lengths(L, N, grading)
@@ -158,6 +162,13 @@ def discretize(whisker, segments: int, grading: float = 1.0) -> RodGeometry:
     lo = np.clip(s_v[:N] - left / 2, 0.0, L)
     hi = np.clip(s_v[:N] + lens / 2, 0.0, L)
     compliance = np.interp(hi, sf, cum) - np.interp(lo, sf, cum)
+    b = float(clamp_correction)
+    if not (math.isfinite(b) and 0.0 <= b < 0.5):
+        raise ValueError(f"clamp_correction must be in [0, 0.5), got {clamp_correction!r}")
+    if b and N >= 2:
+        e0, e1 = np.asarray(whisker.EI(np.array([0.0, s_v[1]])), dtype=float)
+        compliance[0] -= b * lens[0] / e0
+        compliance[1] += b * lens[0] / e1
     bend_k = 1.0 / (2.0 * compliance)
     EI_v = np.asarray(whisker.EI(s_v), dtype=float)
     try:

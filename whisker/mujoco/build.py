@@ -41,6 +41,27 @@ KERATIN_DENSITY = 1300.0
 
 _STUB = 1e-3  # clamped stub length, in segment lengths
 
+#: End correction of the vertex springs at the clamp for curved or tapered whiskers (fraction of the first
+#: segment, see :func:`~whisker.mujoco._geometry.discretize` and :func:`default_clamp_correction`).
+CLAMP_CORRECTION = 0.125
+
+#: Smallest vertex mass of a natural-unit flex rod of a tapered whisker (see :func:`design`).
+MASS_FLOOR = 0.01
+
+
+def default_clamp_correction(whisker) -> float:
+    """Default clamp end correction: :data:`CLAMP_CORRECTION` unless the whisker is straight and uniform.
+
+    The vertex springs are the trapezoidal rule of ``int M / EI``: the clamp vertex carries the half
+    cell ``[0, h/2]`` at the moment ``M(0)``, which over-rotates every segment by ``F h^2 / 8 EI`` under
+    a contact force ``F`` (relative deflection error ``(h / s_c)^2 / 2`` for a contact at ``s_c``).
+    Moving ``h / 8`` of compliance from the clamp vertex to the next makes the segment angles exact for
+    a linear moment.  Measured (rat C2, N = 40, contact at 0.21 L): 0.93 % -> 0.25 %.  On the straight
+    uniform whisker (contact at the tip, ``h / s_c`` small) it made line contact worse (0.47 % -> 0.83 %),
+    so it is off there.
+    """
+    return 0.0 if (whisker.is_straight and whisker.is_uniform) else CLAMP_CORRECTION
+
 
 def mujoco_version() -> tuple[int, int, int]:
     """The installed MuJoCo version as a tuple of ints."""
@@ -140,6 +161,8 @@ def design(
     grading: float = 1.0,
     contact_geom: str = "capsule",
     arc_points: int = 1,
+    clamp_correction: float | None = None,
+    mass_floor: float | None = None,
 ) -> RodDesign:
     """Choose the numerical parameters of the MuJoCo rod for ``whisker``.
 
@@ -172,14 +195,30 @@ def design(
     grading : float
         Tip / base segment length ratio (geometric progression), in [0.05, 20].
     contact_geom : {"capsule", "vertex"}
-        Cable backend: colliding capsules per segment, or spheres at the
-        vertices (see :func:`whisker.mujoco._cable.finalize_spec`).
+        Colliding capsules per segment (the flex's own edges, or the cable's
+        capsules), or spheres at the vertices and, with ``arc_points`` K > 1,
+        at K - 1 points of each segment's rest arc (cable: see
+        :func:`whisker.mujoco._cable.finalize_spec`; flex: carried by rigid
+        contact shells, :mod:`whisker.mujoco._shell`).
+    arc_points : int
+        K, in [1, 16]; see ``contact_geom``.
+    clamp_correction : float, optional
+        End correction of the clamp vertex spring, in [0, 0.5); default
+        :func:`default_clamp_correction`.
+    mass_floor : float, optional
+        Natural-unit flex rods of tapered whiskers: vertex masses (and
+        vertex damping) follow the local bending spring, ``m_i =
+        clip(k_i / k_1, mass_floor, 1)``, so the thin distal part does not
+        relax hundreds of times slower than the base; default
+        :data:`MASS_FLOOR`; 1 gives uniform masses.  Statics do not depend on
+        masses except through the soft constraints (see docs/mujoco.md).
     """
     backend = check_backend(backend)
     N = check_segments(segments)
     if not isinstance(name, str) or not name.isidentifier():
         raise ValueError(f"name must be an identifier-like string, got {name!r}")
-    geo = discretize(whisker, N, grading)
+    cc = default_clamp_correction(whisker) if clamp_correction is None else clamp_correction
+    geo = discretize(whisker, N, grading, cc)
     L = whisker.length
     r = L / 100.0 if contact_radius is None else float(contact_radius)
     if not math.isfinite(r) or not (0.0 < r <= 0.2 * L):
@@ -192,6 +231,12 @@ def design(
     if natural:
         units = Units(length=L, force=whisker.EI0 / L**2, mass=1.0)
         mass = np.ones(N + 1)
+        mf = MASS_FLOOR if mass_floor is None else float(mass_floor)
+        if not (math.isfinite(mf) and 0.0 < mf <= 1.0):
+            raise ValueError(f"mass_floor must be in (0, 1], got {mass_floor!r}")
+        if backend == "flex" and not whisker.is_uniform and mf < 1.0 and N >= 2:
+            k = np.r_[geo.bend_k, geo.bend_k[-1]]  # rod vertices 0 .. N (the tip has no spring)
+            mass = np.clip(k / k[1], mf, 1.0)
         dt = 0.1 if timestep is None else float(timestep)
         damp = 0.1 if damping is None else float(damping)
     else:
@@ -224,8 +269,8 @@ def design(
     extra = {} if solimp is None else {"solimp": tuple(float(v) for v in solimp)}
     if contact_geom not in ("capsule", "vertex"):
         raise ValueError(f"contact_geom must be 'capsule' or 'vertex', got {contact_geom!r}")
-    if contact_geom == "vertex" and backend != "cable":
-        raise ValueError("contact_geom='vertex' is only available on the cable backend")
+    if contact_geom == "vertex" and backend == "flex" and not planar:
+        raise ValueError("contact_geom='vertex' on the flex backend needs planar=True (planar shells)")
     if int(arc_points) != arc_points or not (1 <= arc_points <= 16):
         raise ValueError(f"arc_points must be an integer in [1, 16], got {arc_points!r}")
     extra["extra"] = {
@@ -268,10 +313,39 @@ def compile_xml(xml: str, ds: RodDesign) -> mujoco.MjModel:
         from ._cable import cable_spec
 
         model = cable_spec(xml, ds).compile()
+    elif _signed(ds):
+        model = planarize(mujoco.MjSpec.from_string(xml), ds).compile()
     else:
         model = mujoco.MjModel.from_xml_string(xml)
     configure(model, ds)
     return model
+
+
+def _signed(ds: RodDesign) -> bool:
+    """Curved planar flex rod: made with 3-D vertices and twist joints, then :func:`planarize`-d."""
+    return ds.backend == "flex" and ds.planar and not ds.whisker.is_straight
+
+
+def planarize(spec: mujoco.MjSpec, ds: RodDesign, prefix: str = "") -> mujoco.MjSpec:
+    """Delete the out-of-plane slide joint of every vertex body of a curved flex rod (in place).
+
+    MuJoCo 4.0.1 holds only the *magnitude* of a 1D flex's rest curvature when the rod is made with
+    ``dof="2d"`` (no twist joints): a rest shape mirrored about the clamp tangent has zero passive
+    force (measured: max |qfrc_passive| 4e-12 on rat C2, N = 20), so under load an unloaded distal
+    part can snap to the mirrored curvature (seen: the rat C2 tip 0.5 rad off, the shape 0.15 L off,
+    at alpha = 1, delta = 0.1 L).  With 3-D vertices MuJoCo adds per-edge twist joints and a material
+    frame and holds the signed curvature (mirrored: 29 EI0/L^2); deleting the z slides keeps the
+    vertices in the plane.
+    """
+    n = prefix + ds.name
+    for i in range(2, ds.geometry.segments + 2):
+        body = spec.body(f"{n}_{i}")
+        if body is None:
+            raise ValueError(f"no flex vertex body {n}_{i} in the spec")
+        for j in list(body.joints):
+            if j.type == mujoco.mjtJoint.mjJNT_SLIDE and abs(float(j.axis[2])) > 0.5:
+                spec.delete(j)
+    return spec
 
 
 def whisker_spec(
@@ -285,6 +359,8 @@ def whisker_spec(
         from ._cable import finalize_spec
 
         finalize_spec(spec, ds)
+    elif _signed(ds):
+        planarize(spec, ds)
     return spec
 
 
@@ -315,7 +391,14 @@ def whisker_xml(ds: RodDesign, *, base_pos=(0.0, 0.0, 0.0), standalone_options: 
             f'    <flag refsafe="disable"/>\n  </option>\n'
         )
     si = _fmt(ds.solimp)
-    dof = ' dof="2d"' if ds.planar else ""
+    dof = ' dof="2d"' if ds.planar and not _signed(ds) else ""
+    shells, equality, flexcol = "", "", ""
+    if ds.extra.get("contact_geom") == "vertex":  # contact shells; the flex itself does not collide
+        from ._shell import shell_bodies_xml
+
+        shells, eqs = shell_bodies_xml(ds, lambda i: f"{n}_base" if i == 0 else f"{n}_{i + 1}")
+        equality = f"  <equality>\n{eqs}  </equality>\n"
+        flexcol = ' contype="0" conaffinity="0"'
     return f"""<mujoco model="{n}">
   <compiler autolimits="true"/>
   {opt}<worldbody>
@@ -328,11 +411,11 @@ def whisker_xml(ds: RodDesign, *, base_pos=(0.0, 0.0, 0.0), standalone_options: 
         <pin id="0 1"/>
         <edge equality="true" solref="{_fmt(ds.edge_solref)}" solimp="{si}"/>
         <elasticity young="{ds.young:.15g}" poisson="0" damping="{ds.damping:.15g}"/>
-        <contact condim="1" solref="{_fmt(ds.contact_solref)}" solimp="{si}" selfcollide="none"/>
+        <contact condim="1" solref="{_fmt(ds.contact_solref)}" solimp="{si}" selfcollide="none"{flexcol}/>
       </flexcomp>
-    </body>
+{shells}    </body>
   </worldbody>
-</mujoco>
+{equality}</mujoco>
 """
 
 
@@ -380,6 +463,8 @@ def scene_xml(ds: RodDesign, plate=None, *, gravity=(0.0, 0.0, 0.0), visual: boo
         sol = (
             f' solref="{_fmt(ds.contact_solref)}" solimp="{_fmt(ds.solimp)}"' if ds.backend == "cable" else ""
         )
+        if ds.backend == "flex" and ds.extra.get("contact_geom") == "vertex":
+            sol = ' solmix="0"'  # contact shells: their own solref (per shell) sets the contact
         extra += (
             f'    <body name="plate" mocap="true" pos="{_fmt(pos)}" quat="{_fmt(quat)}">\n'
             f'      <geom name="plate" type="box" size="{_fmt(hs)}" rgba="0.5 0.6 0.7 0.6" '
@@ -426,11 +511,14 @@ def configure(model: mujoco.MjModel, ds: RodDesign, prefix: str = "") -> None:
         if model.body_mass[b] > 0:
             model.body_inertia[b] *= m_new / model.body_mass[b]
         model.body_mass[b] = m_new
-        c = ds.extra.get("vertex_damping", 0.0)
+        c = ds.extra.get("vertex_damping", 0.0) * m_new  # damping rate c / m the same at every vertex
         for j in range(model.body_jntadr[b], model.body_jntadr[b] + model.body_jntnum[b]):
             if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_SLIDE:
                 model.dof_damping[model.jnt_dofadr[j]] = c
     _set_bending(model, fid, ds)
+    if not np.allclose(ds.vertex_mass, ds.vertex_mass[0]):
+        # masses changed after compile: recompute what depends on them (constraint impedances)
+        mujoco.mj_setConst(model, mujoco.MjData(model))
 
 
 def _set_bending(model, fid, ds: RodDesign) -> None:

@@ -36,7 +36,13 @@ from ._geometry import plate_frame
 from .build import check_backend, compile_xml, design, plate_pose, scene_xml
 from .readout import RodHandles
 
-_PEN_TOL = 1e-9  # natural units (L)
+#: Default convergence tolerance of the penetration correction (natural units, L).  An error e in the
+#: plate offset is an error e in the plate displacement, i.e. a relative force error of about e over the
+#: rod's deflection at the contact (>= 0.02 L on the validation grid): 1e-8 L is below 1e-6 in force.
+#: (1e-9 L, the 0.1 default, is below what the velocity criterion resolves: the correction then
+#: alternated between two offsets 9e-8 L apart for hundreds of steps on the cable, and the
+#: wrench figures are the same to 1e-6 either way, see docs/mujoco.md.)
+_PEN_TOL = 1e-8
 
 
 def default_grading(whisker, backend: str | None = None) -> float:
@@ -78,6 +84,8 @@ class PressTwin:
     grading : float, optional
         Ratio of the last (tip) to the first (base) segment length; see
         :func:`default_grading` for the default.
+    pen_tol : float, default 1e-8
+        Convergence tolerance of the penetration correction (plate offset), natural units.
     switch_steps : int, optional
         Cable backend: while settling, every ``switch_steps`` steps (default
         1000; 0 disables) the contact damping ratio alternates between the
@@ -102,6 +110,7 @@ class PressTwin:
         damping: float | None = None,
         grading: float | None = None,
         switch_steps: int | None = None,
+        pen_tol: float | None = None,
         **design_kw,
     ):
         cr = float(contact_radius)
@@ -115,6 +124,10 @@ class PressTwin:
         if check_backend(backend) == "cable":
             design_kw.setdefault("contact_geom", "vertex")
             design_kw.setdefault("arc_points", 1 if whisker.is_straight else 4)
+        elif not whisker.is_straight:
+            # flex: contact shells carrying the rest arcs (whisker.mujoco._shell)
+            design_kw.setdefault("contact_geom", "vertex")
+            design_kw.setdefault("arc_points", 4)
         self.ds = design(
             whisker,
             segments,
@@ -136,11 +149,18 @@ class PressTwin:
         if not (math.isfinite(vel_tol) and vel_tol > 0):
             raise ValueError(f"vel_tol must be a finite number > 0, got {vel_tol!r}")
         self.vel_tol = float(vel_tol)
+        pt = _PEN_TOL if pen_tol is None else float(pen_tol)
+        if not (math.isfinite(pt) and pt > 0):
+            raise ValueError(f"pen_tol must be a finite number > 0, got {pen_tol!r}")
+        self.pen_tol = pt
         if int(max_steps) < 1:
             raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
         self.max_steps = int(max_steps)
         xml = scene_xml(self.ds, plate, gravity=(0.0, 0.0, 0.0), visual=False)
         self.model = compile_xml(xml, self.ds)
+        if self.backend == "cable":
+            # dense Jacobians: 0.56 ms per step instead of 0.82 ms (auto picks sparse at nv = 120)
+            self.model.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
         self.data = mujoco.MjData(self.model)
         self.handles = RodHandles(self.model, self.ds.name, self.ds.name + "_base", self.backend)
         self.plate_geom = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, "plate")
@@ -214,9 +234,8 @@ class PressTwin:
             if v >= self.vel_tol:
                 continue
             # settled at this plate position: correct the soft-contact penetration (outer iteration)
-            cs = self._plate_contacts()
-            new_off = min(min([c.dist for c in cs], default=0.0), 0.0)
-            if abs(new_off - self.offset) < _PEN_TOL:
+            new_off = self._corrected_offset()
+            if abs(new_off - self.offset) < self.pen_tol:
                 return True, "settled", self.nsteps - n0
             self.offset = new_off
             self._place(self.delta * self._L)
@@ -226,6 +245,44 @@ class PressTwin:
             f"did not settle in {self.max_steps} steps (max |qvel| = {v:.3g} > vel_tol = {self.vel_tol:g})",
             self.nsteps - n0,
         )
+
+    def _corrected_offset(self) -> float:
+        """The plate offset that puts the rod's centreline on the elastica's plate line.
+
+        Contact geoms rigidly part of the rod (flex edges, cable geoms): the deepest soft-contact
+        penetration.  Flex contact shells: the shells hang on the vertices by soft equalities, so
+        the touching arc points are rebuilt from the vertices (:func:`~whisker.mujoco._shell.rod_points`)
+        and the plate is moved by their gap to the plate line.
+        """
+        cs = self._plate_contacts()
+        if self.backend == "cable" or not len(self.handles.geoms):
+            return min(min([c.dist for c in cs], default=0.0), 0.0)
+        if not cs:
+            return self.offset
+        from ._shell import rod_points
+
+        verts = self.handles.points(self.data)[1:, :2]
+        gid = {int(g): e for g, e in zip(self.handles.geoms, self.handles.geom_elem, strict=True)}
+        ids = sorted(set(self._contact_geom_ids()) & gid.keys())
+        if not ids:
+            return self.offset
+        pts = rod_points(self.model, ids, [gid[g] for g in ids], verts)
+        u = self.ds.units
+        p0 = (self._origin[0] - np.array([self.delta * self._L, 0.0])) / u.length
+        d = self._origin[1]
+        # the deepest point's signed distance to the plate line, < 0 beyond it (plate too far): the
+        # face moves by it (toward the rod if < 0)
+        gap = float(np.min(d @ p0 - pts @ d))
+        return self.offset + gap
+
+    def _contact_geom_ids(self) -> list[int]:
+        out = []
+        for i in range(self.data.ncon):
+            c = self.data.contact[i]
+            g1, g2 = int(c.geom[0]), int(c.geom[1])
+            if self.plate_geom in (g1, g2):
+                out.append(g2 if g1 == self.plate_geom else g1)
+        return out
 
     # ------------------------------------------------------------------ results
     def press(self, delta: float) -> Equilibrium:

@@ -65,7 +65,11 @@ class RodHandles:
             self.vert_slice = slice(adr, adr + n)
             self.vert_body = np.array(model.flex_vertbodyid[adr : adr + n])
             self.moving = self.vert_body != self.base_body  # vertices 0, 1 are pinned
-            self.geoms = np.array([], dtype=int)
+            # contact shells (press driver on curved whiskers, whisker.mujoco._shell), if any
+            from ._shell import shell_geoms
+
+            self.geoms, self.geom_elem = shell_geoms(model, name, n - 2)
+            self._elem_of = dict(zip(self.geoms.tolist(), self.geom_elem.tolist(), strict=True))
         else:
             from ._cable import cable_bodies, contact_geoms
 
@@ -99,7 +103,7 @@ class RodHandles:
         f6 = np.zeros(6)
         for i in range(data.ncon):
             c = data.contact[i]
-            if self.backend == "flex":
+            if self.backend == "flex" and not self._elem_of:
                 if c.flex[1] == self.flex and c.flex[0] != self.flex:
                     sign, elem, other = 1.0, int(c.elem[1]), int(c.geom[0])
                 elif c.flex[0] == self.flex and c.flex[1] != self.flex:
