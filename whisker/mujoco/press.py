@@ -48,17 +48,19 @@ _PEN_TOL = 1e-8
 def default_grading(whisker, backend: str | None = None) -> float:
     """Default mesh grading of the press driver (tip / base segment length).
 
-    ``2.0`` for a straight uniform whisker on the flex backend: the free span
-    of line contact is next to the base, and a base-refined mesh brings the
-    line-contact error at N = 40 from 1.27 % to 0.47 % (tip contact 0.105 %
-    -> 0.12 %).  ``1.0`` (uniform) otherwise: on the tapered curved rat
-    whisker grading did not help consistently, and on the cable backend it
-    made line contacts chatter.
+    ``3.0`` for a straight uniform whisker on the flex backend: the free span
+    of line contact is next to the base, where curvature is largest in every
+    regime.  Measured at N = 40 (with the edge-length correction of
+    :meth:`PressTwin.settle_to`): grading 1 / 2 / 3 / 4 give line contact
+    1.52 / 0.88 / 0.46 / 0.48 %, tip contact 0.080 / 0.044 / 0.040 / 0.056 %.
+    ``1.0`` (uniform) otherwise: on the tapered curved rat whisker grading did
+    not help consistently, and on the cable backend it made line contacts
+    chatter.
     """
     from .build import check_backend
 
     b = check_backend(backend)
-    return 2.0 if (b == "flex" and whisker.is_straight and whisker.is_uniform) else 1.0
+    return 3.0 if (b == "flex" and whisker.is_straight and whisker.is_uniform) else 1.0
 
 
 class PressTwin:
@@ -181,6 +183,12 @@ class PressTwin:
         else:
             self.switch_steps = 0 if switch_steps is None else int(switch_steps)
             self._cgeoms = np.array([self.plate_geom])
+        self._edges = None
+        if self.backend == "flex":
+            fid = self.handles.flex
+            ea, en = int(self.model.flex_edgeadr[fid]), int(self.model.flex_edgenum[fid])
+            edges = np.array(self.model.flex_edge[ea : ea + en])
+            self._edges = (ea, en, edges, np.array(self.model.flexedge_length0[ea : ea + en]))
             self._ratios = (float(self.model.geom_solref[self.plate_geom, 1]),)
         self._place(0.0)
         mujoco.mj_forward(self.model, self.data)
@@ -233,9 +241,11 @@ class PressTwin:
             v = float(np.max(np.abs(self.data.qvel))) if self.model.nv else 0.0
             if v >= self.vel_tol:
                 continue
-            # settled at this plate position: correct the soft-contact penetration (outer iteration)
+            # settled at this plate position: correct the soft-contact penetration and (flex) the
+            # give of the soft edge constraints (outer iteration)
             new_off = self._corrected_offset()
-            if abs(new_off - self.offset) < self.pen_tol:
+            stretched = self._correct_edges()
+            if abs(new_off - self.offset) < self.pen_tol and not stretched:
                 return True, "settled", self.nsteps - n0
             self.offset = new_off
             self._place(self.delta * self._L)
@@ -245,6 +255,26 @@ class PressTwin:
             f"did not settle in {self.max_steps} steps (max |qvel| = {v:.3g} > vel_tol = {self.vel_tol:g})",
             self.nsteps - n0,
         )
+
+    def _correct_edges(self) -> bool:
+        """Flex: rescale the edge constraints' reference lengths so the edges have their rest length.
+
+        The edge equalities are soft: under an axial load the rod shortens (1.7e-4 L at N = 80,
+        alpha = 0.1, delta = 0.05 L, which alone made a 0.2 % moment error there; it grows with N).
+        The elastica is inextensible, so after each settle the reference length of every edge is
+        scaled by (rest / current) -- the counterpart of the penetration correction.  Returns
+        True if any edge was off by more than ``pen_tol`` in total.
+        """
+        if self._edges is None:
+            return False
+        m = self.model
+        ea, en, edges, L0 = self._edges
+        pos = self.data.flexvert_xpos[self.handles.vert_slice]
+        cur = np.linalg.norm(pos[edges[:, 1]] - pos[edges[:, 0]], axis=1)
+        if float(np.sum(np.abs(cur - L0))) < self.pen_tol:
+            return False
+        m.flexedge_length0[ea : ea + en] = m.flexedge_length0[ea : ea + en] * L0 / cur
+        return True
 
     def _corrected_offset(self) -> float:
         """The plate offset that puts the rod's centreline on the elastica's plate line.
