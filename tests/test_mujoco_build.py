@@ -83,3 +83,25 @@ def test_si_masses_follow_radius():
     ds = design(w, 10)
     rho = 1300.0
     assert ds.vertex_mass[1] == pytest.approx(rho * math.pi * w.radius(0.005) ** 2 * 0.005)
+
+
+def test_clamp_correction_moves_compliance_to_the_next_vertex():
+    """The end correction shifts b h / EI from the clamp vertex to vertex 1 and leaves the rest alone."""
+    w = Whisker(1.0, 1.0)
+    g0, g1 = discretize(w, 10), discretize(w, 10, clamp_correction=0.125)
+    c0, c1 = 1 / (2 * g0.bend_k), 1 / (2 * g1.bend_k)
+    assert c1[0] == pytest.approx(c0[0] - 0.125 * 0.1) and c1[1] == pytest.approx(c0[1] + 0.125 * 0.1)
+    assert np.allclose(c1[2:], c0[2:]) and c1.sum() == pytest.approx(c0.sum())
+    assert design(w, 10).geometry.bend_k[0] == g0.bend_k[0]  # off for straight uniform whiskers
+    assert design(rat_whisker("C2"), 10).geometry.bend_k[0] != discretize(rat_whisker("C2"), 10).bend_k[0]
+    with pytest.raises(ValueError, match="clamp_correction"):
+        discretize(w, 10, clamp_correction=0.6)
+
+
+def test_mass_floor_validated_and_masses_follow_stiffness():
+    ds = design(rat_whisker("C2"), 20, natural=True)
+    assert ds.vertex_mass.max() == 1.0 and ds.vertex_mass.min() == pytest.approx(0.01)
+    assert np.all(np.diff(ds.vertex_mass[1:]) <= 1e-12)  # thinner toward the tip
+    assert np.all(design(rat_whisker("C2"), 20, natural=True, mass_floor=1.0).vertex_mass == 1.0)
+    with pytest.raises(ValueError, match="mass_floor"):
+        design(rat_whisker("C2"), 20, natural=True, mass_floor=0.0)

@@ -110,7 +110,7 @@ def test_si_whisker():
     assert compare(eq, press_straight(w, Plate(0.5), 0.015))["max"] < 2e-3
 
 
-@pytest.mark.parametrize("angle, frac", [(0.5, 0.1), (0.5, 0.3)])
+@pytest.mark.parametrize("angle, frac", [(0.5, 0.1), (0.5, 0.3), (1.0, 0.1), (0.0, 0.2)])
 def test_rat_c2_within_1_percent(angle, frac):
     w = rat_whisker("C2")
     ref = whisker.press(w, Plate(angle), frac * w.length)
