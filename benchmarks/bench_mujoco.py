@@ -1,6 +1,12 @@
-"""Speed of the MuJoCo twin: one equilibrium at N = 40, and a 30-point loading path to line contact.
+"""Speed (and accuracy) of the MuJoCo twin at N = 40.
 
-Run: ``python benchmarks/bench_mujoco.py`` (targets: <= 0.2 s per equilibrium, <= 5 s per path).
+* one equilibrium of the straight uniform whisker, pressed from rest (target <= 0.2 s),
+* a 30-point loading path to line contact (target <= 5 s),
+* the rat C2 whisker at the four presses of issue 4: error against ``whisker.press`` and time,
+* the straight whisker at N = 80 (cost of ``whisker validate --segments ...,80``).
+
+Run: ``python benchmarks/bench_mujoco.py`` (the installed MuJoCo picks the backend: flex on 4.x,
+cable on 3.17 -- run it with ``/tmp/venv-mj3/bin/python`` for the cable).
 """
 
 from __future__ import annotations
@@ -10,10 +16,25 @@ import time
 
 import numpy as np
 
+import whisker
+from whisker.compare import compare
 from whisker.mujoco import default_backend, loading_path, press
 from whisker.rat import rat_whisker
 from whisker.surfaces import Plate
 from whisker.whisker import Whisker
+
+RAT_POINTS = [(0.5, 0.1), (0.5, 0.3), (1.0, 0.1), (0.0, 0.2)]
+
+
+def _single(w, segments):
+    times = []
+    for a in (0.1, math.pi / 6, math.pi / 4, math.pi / 3):
+        for d in (0.05, 0.3, 0.6):
+            t = time.perf_counter()
+            eq = press(w, Plate(a), d, segments=segments)
+            times.append(time.perf_counter() - t)
+            assert eq.success, eq.message
+    return times
 
 
 def main() -> None:
@@ -21,15 +42,10 @@ def main() -> None:
 
     print(f"backend {default_backend()} (MuJoCo {mujoco.__version__})")
     w = Whisker(1.0, 1.0)
-    times = []
-    for a in (0.1, math.pi / 6, math.pi / 4, math.pi / 3):
-        for d in (0.05, 0.3, 0.6):
-            t = time.perf_counter()
-            eq = press(w, Plate(a), d, segments=40)
-            times.append(time.perf_counter() - t)
-            assert eq.success, eq.message
+    press(w, Plate(0.5), 0.1, segments=10)  # warm-up (imports, first compile)
+    times = _single(w, 40)
     print(
-        f"single equilibrium, N=40 (tip contact, from rest): median {np.median(times):.3f} s, "
+        f"single equilibrium, N=40 (12 presses from rest, tip contact): median {np.median(times):.3f} s, "
         f"max {max(times):.3f} s"
     )
     t = time.perf_counter()
@@ -40,12 +56,19 @@ def main() -> None:
         f"regimes {path[0].contact} -> {path[-1].contact}, all settled: {all(e.success for e in path)}"
     )
     c2 = rat_whisker("C2")
-    t = time.perf_counter()
-    eq = press(c2, Plate(0.5), 0.3 * c2.length, segments=40)
-    print(
-        f"rat C2, alpha 0.5, delta 0.3 L, N=40, from rest: {time.perf_counter() - t:.2f} s, "
-        f"settled {eq.success}"
-    )
+    for a, f in RAT_POINTS:
+        ref = whisker.press(c2, Plate(a), f * c2.length)
+        t = time.perf_counter()
+        eq = press(c2, Plate(a), f * c2.length, segments=40)
+        el = time.perf_counter() - t
+        e = compare(eq, ref)
+        print(
+            f"rat C2, alpha {a}, delta {f} L, N=40, from rest: {el:.2f} s, max error "
+            f"{100 * max(e['fx'], e['fy'], e['moment']):.3f} % (Fx {100 * e['fx']:.3f}, "
+            f"Fy {100 * e['fy']:.3f}, M {100 * e['moment']:.3f}), settled {eq.success}"
+        )
+    times = _single(w, 80)
+    print(f"single equilibrium, N=80: median {np.median(times):.3f} s, max {max(times):.3f} s")
 
 
 if __name__ == "__main__":
