@@ -126,8 +126,8 @@ class PressTwin:
         if check_backend(backend) == "cable":
             design_kw.setdefault("contact_geom", "vertex")
             design_kw.setdefault("arc_points", 1 if whisker.is_straight else 4)
-        elif not whisker.is_straight:
-            # flex: contact shells carrying the rest arcs (whisker.mujoco._shell)
+        elif not whisker.is_straight and design_kw.get("planar", True):
+            # flex: contact shells carrying the rest arcs (whisker.mujoco._shell; planar rods only)
             design_kw.setdefault("contact_geom", "vertex")
             design_kw.setdefault("arc_points", 4)
         self.ds = design(
