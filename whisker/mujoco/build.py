@@ -56,9 +56,9 @@ def default_clamp_correction(whisker) -> float:
     cell ``[0, h/2]`` at the moment ``M(0)``, which over-rotates every segment by ``F h^2 / 8 EI`` under
     a contact force ``F`` (relative deflection error ``(h / s_c)^2 / 2`` for a contact at ``s_c``).
     Moving ``h / 8`` of compliance from the clamp vertex to the next makes the segment angles exact for
-    a linear moment.  Measured (rat C2, N = 40, contact at 0.21 L): 0.93 % -> 0.25 %.  On the straight
-    uniform whisker (contact at the tip, ``h / s_c`` small) it made line contact worse (0.47 % -> 0.83 %),
-    so it is off there.
+    a linear moment.  Measured (rat C2, N = 40, contact at 0.21 L, flex): 1.07 % -> 0.30 %.  On the
+    straight uniform whisker (contact at the tip, ``h / s_c`` small) it made line contact worse (flex,
+    N = 40: 0.46 % -> 0.60 %; tip contact 0.040 % -> 0.034 %), so it is off there.
     """
     return 0.0 if (whisker.is_straight and whisker.is_uniform) else CLAMP_CORRECTION
 
