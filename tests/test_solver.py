@@ -152,11 +152,10 @@ def _first_buckling_load(w):
 def test_alpha_zero_starts_at_the_first_buckling_load(q):
     # a strong taper packs the higher buckling modes close above the first: the branch from rest
     # must start at the lowest one (the q = 0.06 cone has them at 0.031, 0.126, 0.285, ...)
-    from whisker import elastica
     from whisker.solve import _euler_load
 
     w = Whisker(0.01, E=3.3e9, base_radius=3e-5, tip_radius=3e-5 * q)
-    p1 = _euler_load(elastica.geo_of(w.tables), 1e-12)
+    p1 = _euler_load(w, 1e-12)
     assert p1 == pytest.approx(_first_buckling_load(w), rel=1e-8)
     if q == 1.0:
         assert p1 == pytest.approx(math.pi**2 / 4, rel=1e-12)

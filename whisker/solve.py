@@ -92,6 +92,7 @@ def _use_closed(whisker: Whisker, method: str) -> bool:
 
 
 _REST_CACHE: dict = {}
+_EULER_CACHE: dict = {}
 
 
 def _rest(whisker: Whisker):
@@ -109,7 +110,7 @@ def _rest(whisker: Whisker):
 _SQUARE = 1e-15  # plate angle (rad) and curvature x L below which the start is the perfect bifurcation
 
 
-def _euler_load(geo, atol: float) -> float:
+def _euler_load(whisker: Whisker, atol: float) -> float:
     """First buckling load (nondimensional) of a straight whisker under an axial tip force.
 
     On the straight state the moment balance ``C(m0, p)`` loses its
@@ -119,6 +120,11 @@ def _euler_load(geo, atol: float) -> float:
     load is scanned up from zero in 5 % steps (far closer than any two
     buckling loads) and the first sign change is refined.
     """
+    key = (id(whisker), atol)
+    hit = _EULER_CACHE.get(key)
+    if hit is not None and hit[0] is whisker:
+        return hit[1]
+    geo = elastica.geo_of(whisker.tables)
     W = elastica._work()
     J = W[5]
 
@@ -135,7 +141,11 @@ def _euler_load(geo, atol: float) -> float:
         lo, hi = hi, hi * 1.05
     from scipy.optimize import brentq
 
-    return float(brentq(d_moment, lo, hi, args=(0.005,), xtol=1e-15, rtol=1e-15))
+    p1 = float(brentq(d_moment, lo, hi, args=(0.005,), xtol=1e-15, rtol=1e-15))
+    if len(_EULER_CACHE) > 64:
+        _EULER_CACHE.clear()
+    _EULER_CACHE[key] = (whisker, p1)
+    return p1
 
 
 def _hermite_xy(sig, x, y, phi, s):
@@ -176,19 +186,18 @@ def _start(whisker: Whisker, plate: Plate, atol: float) -> _Start:
     c0 = c_rest - gap
     delta0 = gap / ca
     reach = (gap - c_rest) / ca
-    geo = elastica.geo_of(whisker.tables)
     z0 = np.zeros(elastica.MAXZ)
     t0 = np.zeros(elastica.MAXZ)
     use_t0 = False
     if i == len(sig) - 1:
         n_int, has_tip = 0, True
         z0[2] = delta0
-        k0_bound = float(np.max(np.sum(np.abs(whisker.tables.k0), axis=1)))  # >= max |kappa0| L
-        if abs(a) <= _SQUARE and k0_bound <= _SQUARE:
+        k0 = whisker.tables.k0
+        if abs(a) <= _SQUARE and float(np.max(np.sum(np.abs(k0), axis=1))) <= _SQUARE:  # >= max |k0| L
             # symmetric: the branch from rest runs up the straight state to the Euler load and
             # bifurcates; follow the side curving toward +y, or the side a (numerically tiny)
             # imperfection picks: its corner is far below the first continuation step
-            z0[1] = _euler_load(geo, atol)
+            z0[1] = _euler_load(whisker, atol)
             k0_mean = float(np.sum(whisker.tables.k0[:, 0] * np.diff(whisker.tables.edges)))
             t0[0] = -1.0 if (a < 0.0 or (a == 0.0 and k0_mean < 0.0)) else 1.0
             use_t0 = True
@@ -301,7 +310,7 @@ class _Forces:
 
     @property
     def total(self) -> float:
-        return float(np.sum(self.ps) + self.ptip)
+        return float(sum(self.ps.tolist()) + self.ptip)
 
     def flat_length(self, regime: int) -> float:
         """Length lying flat on the plate: the line contact's, or the flat segment's."""
@@ -381,7 +390,7 @@ def _equilibrium(
         )
     regime = REGIMES[regime_id]
     s, x, y, phi = rec[:, 0] * L, rec[:, 1] * L, rec[:, 2] * L, rec[:, 3]
-    min_force = min(min(ps, default=np.inf), ptip if has_tip else np.inf)
+    min_force = min(ps.tolist() + ([ptip] if has_tip else []), default=math.inf)
     if seg >= 0:  # the segment's end forces and its pressure
         min_force = min(min_force, diag[elastica.D_P1], diag[elastica.D_P2], diag[elastica.D_QMIN])
     success, code, msg = True, 0, "converged"
