@@ -128,40 +128,15 @@ def test_success_is_never_true_when_the_residual_exceeds_its_tolerance():
     plate = Plate(-0.4)
     st = _start(w, plate, 1e-10)
     sw = _sweep(w, st, np.array([0.3 * st.reach]), 1e-10)
+    regime = (int(sw.n_int[0]), bool(sw.has_tip[0]), int(sw.seg[0]))
+
+    def result(z):
+        return _equilibrium(w, plate, st, z, *regime, 0, False, 0.0, [], 0.3, 1e-10, 51)
+
     z = sw.z[0].copy()
-    good = _equilibrium(
-        w,
-        plate,
-        st,
-        z,
-        int(sw.n_int[0]),
-        bool(sw.has_tip[0]),
-        int(sw.seg[0]),
-        0,
-        False,
-        0.0,
-        [],
-        0.3,
-        1e-10,
-        51,
-    )
+    good = result(z)
     z[0] *= 1 + 1e-6
-    bad = _equilibrium(
-        w,
-        plate,
-        st,
-        z,
-        int(sw.n_int[0]),
-        bool(sw.has_tip[0]),
-        int(sw.seg[0]),
-        0,
-        False,
-        0.0,
-        [],
-        0.3,
-        1e-10,
-        51,
-    )
+    bad = result(z)
     assert good.success and not bad.success
     assert "residual" in bad.message and bad.residual > residual_tolerance(1e-10)
 

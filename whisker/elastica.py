@@ -922,40 +922,61 @@ def newton(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, e, e0, atol, tol, maxi
     of the same regime nearby) are reused.  Returns ``(converged, iterations,
     residual)``; on return ``W`` holds the Jacobian at the final ``z``.
     """
-    K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
+    b = W[7]
     nz = nz_of(n_int, has_tip, seg, mode)
-    nu = nz - 1
     res = 1e300
     for it in range(maxit + 1):
         # steps adapted on the first iteration, then frozen so the residual stays smooth
-        ok = shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, W, adapt and it == 0, atol, 1.0)
+        ok, res, ex = _residual(
+            geo, ca, sa, c0, mode, n_int, has_tip, seg, z, e, e0, W, adapt and it == 0, atol
+        )
         if not ok:
             return False, it, 1e300
-        ex = -e0
-        for j in range(nz):
-            ex += e[j] * z[j]
-        res = abs(ex)
-        for i in range(nu):
-            if not math.isfinite(R[i]):
-                return False, it, 1e300
-            res = max(res, abs(R[i]))
         if res <= tol:
             return True, it, res
         if it == maxit:
             break
-        for i in range(nu):
-            for j in range(nz):
-                A[i, j] = J[i, j]
-            b[i] = -R[i]
-        for j in range(nz):
-            A[nu, j] = e[j]
-        b[nu] = -ex
-        ok, _ = _lu_solve(A, b, nz)
+        ok, _ = _newton_step(W, nz, e, ex)
         if not ok:
             return False, it, res
         for j in range(nz):
             z[j] += b[j]
     return False, maxit, res
+
+
+@njit(cache=True)
+def _residual(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, e, e0, W, adapt, atol):
+    """Shoot at ``z`` (Jacobian into ``W``); returns ``(ok, max-norm residual, e . z - e0)``."""
+    R = W[4]
+    ok = shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, W, adapt, atol, 1.0)
+    if not ok:
+        return False, 1e300, 0.0
+    nz = nz_of(n_int, has_tip, seg, mode)
+    ex = -e0
+    for j in range(nz):
+        ex += e[j] * z[j]
+    res = abs(ex)
+    for i in range(nz - 1):
+        if not math.isfinite(R[i]):
+            return False, 1e300, ex
+        res = max(res, abs(R[i]))
+    return True, res, ex
+
+
+@njit(cache=True)
+def _newton_step(W, nz, e, ex):
+    """The Newton update of the bordered system ``[J; e] dz = -[R; ex]`` into ``W``'s ``b``;
+    returns ``(ok, sign of the determinant)``."""
+    K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
+    nu = nz - 1
+    for i in range(nu):
+        for j in range(nz):
+            A[i, j] = J[i, j]
+        b[i] = -R[i]
+    for j in range(nz):
+        A[nu, j] = e[j]
+    b[nu] = -ex
+    return _lu_solve(A, b, nz)
 
 
 @njit(cache=True)
@@ -968,36 +989,22 @@ def _correct(geo, ca, sa, c0, n_int, has_tip, seg, z, e, e0, atol, tol, maxit, W
     cross a fold or a bifurcation.  Returns ``(converged, iterations, residual, deviation)``: the
     largest deviation of an iterate (0 after a sign change, unless too large anyway), which sizes
     the retried step."""
-    K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
+    b = W[7]
     nz = nz_of(n_int, has_tip, seg, RIGID)
-    nu = nz - 1
     res = 1e300
     dev = 0.0
     for it in range(maxit + 1):
-        ok = shoot_w(geo, ca, sa, c0, RIGID, n_int, has_tip, seg, z, W, adapt and it == 0, atol, 1.0)
+        rprev = res
+        ok, res, ex = _residual(
+            geo, ca, sa, c0, RIGID, n_int, has_tip, seg, z, e, e0, W, adapt and it == 0, atol
+        )
         if not ok:
             return False, it, 1e300, dev
-        ex = -e0
-        for j in range(nz):
-            ex += e[j] * z[j]
-        rprev = res
-        res = abs(ex)
-        for i in range(nu):
-            if not math.isfinite(R[i]):
-                return False, it, 1e300, dev
-            res = max(res, abs(R[i]))
         if res <= tol:
             return True, it, res, dev
         if it == maxit or (it >= 3 and res > 0.5 * rprev):
             break
-        for i in range(nu):
-            for j in range(nz):
-                A[i, j] = J[i, j]
-            b[i] = -R[i]
-        for j in range(nz):
-            A[nu, j] = e[j]
-        b[nu] = -ex
-        ok, sg = _lu_solve(A, b, nz)
+        ok, sg = _newton_step(W, nz, e, ex)
         if not ok:
             return False, it, res, dev
         for j in range(nz):
