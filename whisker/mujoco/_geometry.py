@@ -136,11 +136,27 @@ def segment_lengths(length: float, segments: int, grading: float = 1.0) -> np.nd
     return length * w / w.sum()
 
 
-def discretize(whisker, segments: int, grading: float = 1.0, clamp_correction: float = 0.0) -> RodGeometry:
+def discretize(
+    whisker,
+    segments: int,
+    grading: float = 1.0,
+    clamp_correction: float = 0.0,
+    taper_weighting: bool = False,
+) -> RodGeometry:
     """Discretise ``whisker`` into ``segments`` edges (graded by ``grading``); see the module docstring.
 
     ``clamp_correction`` ``b`` moves compliance ``b h / EI`` from the clamp vertex to the next one
     (``b = 1/12`` is the Gregory end correction of the trapezoidal rule the vertex springs are).
+
+    ``taper_weighting``: the compliance of every vertex ``i >= 1`` is the moment-weighted
+    ``int hat_i(s) (L - s) / EI(s) ds / (L - s_i)`` (``hat_i`` the piecewise-linear hat of vertex
+    ``i``) instead of the constant-moment cell ``int_cell ds / EI``.  The turning of the edge chords
+    at vertex ``i`` is ``int hat_i M / EI``; the cell rule takes ``M`` constant at ``M(s_i)`` over the
+    cell, which on a steep taper (rat C2: ``EI(L) / EI(0) = 2e-5``) weights the thin distal half of
+    each cell, where the moment is smaller, with the moment of its centre.  With a moment vanishing
+    at the tip (tip contact) the weighted rule is exact for a linear moment.  Measured in linear
+    theory (rat C2, tip contact, N = 40): chain compliance +1.09 % -> -0.07 %.  Identical to the cell
+    rule for a uniform EI on a uniform mesh.
     """
     N = check_segments(segments)
     L = whisker.length
@@ -162,6 +178,22 @@ def discretize(whisker, segments: int, grading: float = 1.0, clamp_correction: f
     lo = np.clip(s_v[:N] - left / 2, 0.0, L)
     hi = np.clip(s_v[:N] + lens / 2, 0.0, L)
     compliance = np.interp(hi, sf, cum) - np.interp(lo, sf, cum)
+    if taper_weighting and N >= 2:
+        # int hat_i(s) w(s) ds with w = (L - s) / EI(s), from the running integrals of w and s w
+        w = (L - sf) * inv
+        c0 = cumulative_simpson(w, x=sf, initial=0.0)
+        c1 = cumulative_simpson(sf * w, x=sf, initial=0.0)
+
+        def lin(a, b, ref):  # int_a^b (s - ref) w ds
+            return (np.interp(b, sf, c1) - np.interp(a, sf, c1)) - ref * (
+                np.interp(b, sf, c0) - np.interp(a, sf, c0)
+            )
+
+        i = np.arange(1, N)
+        sl, si, sr = s_v[i - 1], s_v[i], s_v[i + 1]
+        up = lin(sl, si, sl) / (si - sl)  # rising half of the hat, (s - s_{i-1}) / l_{i-1}
+        down = -lin(si, sr, sr) / (sr - si)  # falling half, (s_{i+1} - s) / l_i
+        compliance[1:N] = (up + down) / (L - si)
     b = float(clamp_correction)
     if not (math.isfinite(b) and 0.0 <= b < 0.5):
         raise ValueError(f"clamp_correction must be in [0, 0.5), got {clamp_correction!r}")

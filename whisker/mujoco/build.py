@@ -163,6 +163,7 @@ def design(
     arc_points: int = 1,
     clamp_correction: float | None = None,
     mass_floor: float | None = None,
+    taper_weighting: bool | None = None,
 ) -> RodDesign:
     """Choose the numerical parameters of the MuJoCo rod for ``whisker``.
 
@@ -212,13 +213,19 @@ def design(
         relax hundreds of times slower than the base; default
         :data:`MASS_FLOOR`; 1 gives uniform masses.  Statics do not depend on
         masses except through the soft constraints (see docs/mujoco.md).
+    taper_weighting : bool, optional
+        Moment-weighted vertex compliances (see
+        :func:`~whisker.mujoco._geometry.discretize`); default on for tapered
+        whiskers (``not whisker.is_uniform``), where it removes most of the
+        small-press error (contact near the thin tip), off for uniform ones.
     """
     backend = check_backend(backend)
     N = check_segments(segments)
     if not isinstance(name, str) or not name.isidentifier():
         raise ValueError(f"name must be an identifier-like string, got {name!r}")
     cc = default_clamp_correction(whisker) if clamp_correction is None else clamp_correction
-    geo = discretize(whisker, N, grading, cc)
+    tw = (not whisker.is_uniform) if taper_weighting is None else bool(taper_weighting)
+    geo = discretize(whisker, N, grading, cc, tw)
     L = whisker.length
     r = L / 100.0 if contact_radius is None else float(contact_radius)
     if not math.isfinite(r) or not (0.0 < r <= 0.2 * L):
