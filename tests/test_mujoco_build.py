@@ -41,7 +41,7 @@ def test_curved_rest_shape_is_at_rest():
     mujoco.mj_step(m, d, nstep=int(1.0 / m.opt.timestep))
     assert sum(wn.number for wn in d.warning) == 0
     assert np.max(np.abs(d.flexvert_xpos - x0)) < 1e-6 * w.length
-    g = discretize(w, 20)
+    g = design(w, 20).geometry  # tapered: the tip-refined mesh (taper_lengths)
     assert np.allclose(x0[1:, :2], g.points, atol=1e-12)
 
 
@@ -80,9 +80,14 @@ def test_gravity_validated():
 
 def test_si_masses_follow_radius():
     w = Whisker(0.05, E=3e9, base_radius=50e-6, tip_radius=5e-6)
-    ds = design(w, 10)
+    ds = design(w, 10, taper_mesh=0.0)  # uniform mesh: vertex 1's cell is 0.005 m
     rho = 1300.0
     assert ds.vertex_mass[1] == pytest.approx(rho * math.pi * w.radius(0.005) ** 2 * 0.005)
+    ds = design(w, 10)  # tapered: tip-refined mesh, mass over each vertex's own cell
+    lens = ds.geometry.lengths
+    assert lens[-1] < 0.8 * lens[0]
+    cell = 0.5 * (lens[0] + lens[1])
+    assert ds.vertex_mass[1] == pytest.approx(rho * math.pi * w.radius(lens[0]) ** 2 * cell)
 
 
 def test_clamp_correction_moves_compliance_to_the_next_vertex():

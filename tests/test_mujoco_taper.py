@@ -57,9 +57,13 @@ def test_rat_c2_error_at_80_segments():
 
 
 def test_contact_shells_put_the_contact_on_the_rest_arc():
-    """With the shells off (flex edges collide) the contact snaps to the polygon: >1 % at this press."""
-    with_shells, _ = _err(0.5, 0.1, 40)
-    edges, _ = _err(0.5, 0.1, 40, contact_geom="capsule", arc_points=1)
+    """With the shells off (flex edges collide) the contact snaps to the polygon: >1 % at this press.
+
+    On the uniform mesh, where it was measured (the default tip-refined mesh, ``taper_mesh``, also
+    shortens the segments near this contact, at 0.82 L: 0.18 % with shells, 0.33 % without).
+    """
+    with_shells, _ = _err(0.5, 0.1, 40, taper_mesh=0.0)
+    edges, _ = _err(0.5, 0.1, 40, contact_geom="capsule", arc_points=1, taper_mesh=0.0)
     assert with_shells < 3e-3 and with_shells < 0.3 * edges, (with_shells, edges)
 
 
@@ -94,3 +98,44 @@ def test_rat_c2_press_is_fast():
     eq = tw.press(0.3 * W.length)
     assert eq.success, eq.message
     assert tw.nsteps < 1500, tw.nsteps
+
+
+@pytest.mark.parametrize("frac", [0.01, 0.015, 0.02, 0.025, 0.03, 0.05])
+def test_rat_c2_small_presses_within_1_percent(frac):
+    """Light touches (alpha 0.5: tip contact, then body contact from 0.0193 L, near the thin tip).
+
+    Before the moment-weighted compliances and the tip-refined mesh: 1.2 / 2.3 % at 0.01 / 0.02 L.
+    """
+    ref = _ref(0.5, frac)
+    eq = press(W, Plate(0.5), frac * W.length, segments=40)
+    assert ref.success and eq.success, eq.message
+    e = compare(eq, ref)
+    assert max(e["fx"], e["fy"], e["moment"]) <= 1e-2, e
+
+
+def test_tip_contact_compliance_of_the_discrete_chain():
+    """Linear theory: the chain's tip-contact compliance sum(arm_i^2 c_i) against int arm^2 / EI.
+
+    The constant-moment cell rule was 1.09 % too soft at N = 40 on rat C2; the moment-weighted rule
+    (``taper_weighting``, default on tapered whiskers) is exact for this linear moment up to O(h^2).
+    """
+    import math
+
+    from scipy.integrate import simpson
+
+    from whisker.mujoco._geometry import discretize, rest_shape
+
+    rs = rest_shape(W, 2**14)
+    d = np.array([math.cos(0.5), -math.sin(0.5)])
+    tip = np.array([rs.x[-1], rs.y[-1]])
+
+    def arm(x, y):
+        return (tip[0] - x) * d[1] - (tip[1] - y) * d[0]
+
+    exact = simpson(arm(rs.x, rs.y) ** 2 / np.asarray(W.EI(rs.s)), x=rs.s)
+    rel = {}
+    for tw in (False, True):
+        g = discretize(W, 40, 1.0, 0.125, tw)
+        a = arm(g.points[:40, 0], g.points[:40, 1])
+        rel[tw] = float(np.sum(a**2 / (2 * g.bend_k)) / exact - 1)
+    assert rel[False] > 0.01 and abs(rel[True]) < 2e-3, rel

@@ -136,12 +136,41 @@ def segment_lengths(length: float, segments: int, grading: float = 1.0) -> np.nd
     return length * w / w.sum()
 
 
+def taper_lengths(whisker, segments: int, exponent: float, knee: float = 0.8) -> np.ndarray:
+    """Segment lengths (m) refined toward a thin tip: ``h(s) ~ min(1, EI(s) / EI(knee L)) ** exponent``.
+
+    The vertices equidistribute ``int ds / h(s)``: uniform up to ``knee L``, shorter beyond, where
+    ``EI`` falls below ``EI(knee L)``.  Why: the contact shells are rigid, so the bending inside a
+    segment is missing; near a thin tip this matters (rat C2: ``EI(L) / EI(0.8 L) = 1.3e-3``).  On a
+    uniform mesh the tip tangent turned 6.9 % too little per unit tip force at N = 40 (linear
+    theory), which delays the tip -> body transition (alpha 0.5: delta 0.0207 L instead of 0.0193 L)
+    and gave 1.2-2.5 % force errors just past it.  The base is left alone (only 1.22 mean lengths
+    with the defaults on rat C2, tip segment 0.26): a coarser base made the contacts near the base
+    (alpha 1) worse.
+    """
+    N = check_segments(segments)
+    e, k = float(exponent), float(knee)
+    if not (math.isfinite(e) and 0.0 <= e <= 1.0):
+        raise ValueError(f"taper mesh exponent must be in [0, 1], got {exponent!r}")
+    if not (math.isfinite(k) and 0.0 <= k < 1.0):
+        raise ValueError(f"taper mesh knee must be in [0, 1), got {knee!r}")
+    L = whisker.length
+    s = np.linspace(0.0, L, _FINE + 1)
+    EI = np.asarray(whisker.EI(s), dtype=float)
+    f = np.minimum(EI / float(np.interp(k * L, s, EI)), 1.0) ** e
+    cum = np.r_[0.0, np.cumsum(0.5 * (1.0 / f[1:] + 1.0 / f[:-1]) * np.diff(s))]
+    sv = np.interp(np.linspace(0.0, cum[-1], N + 1), cum, s)
+    sv[0], sv[-1] = 0.0, L
+    return np.diff(sv)
+
+
 def discretize(
     whisker,
     segments: int,
     grading: float = 1.0,
     clamp_correction: float = 0.0,
     taper_weighting: bool = False,
+    taper_mesh: float = 0.0,
 ) -> RodGeometry:
     """Discretise ``whisker`` into ``segments`` edges (graded by ``grading``); see the module docstring.
 
@@ -157,10 +186,17 @@ def discretize(
     at the tip (tip contact) the weighted rule is exact for a linear moment.  Measured in linear
     theory (rat C2, tip contact, N = 40): chain compliance +1.09 % -> -0.07 %.  Identical to the cell
     rule for a uniform EI on a uniform mesh.
+
+    ``taper_mesh``: exponent of :func:`taper_lengths` (0: ``grading`` sets the mesh).
     """
     N = check_segments(segments)
     L = whisker.length
-    lens = segment_lengths(L, N, grading)
+    if taper_mesh:
+        if abs(check_grading(grading) - 1.0) > 1e-12:
+            raise ValueError("taper_mesh and grading != 1 cannot be combined")
+        lens = taper_lengths(whisker, N, taper_mesh)
+    else:
+        lens = segment_lengths(L, N, grading)
     h = L / N
     rs = rest_shape(whisker)
     s_v = np.r_[0.0, np.cumsum(lens)]

@@ -45,6 +45,10 @@ _STUB = 1e-3  # clamped stub length, in segment lengths
 #: segment, see :func:`~whisker.mujoco._geometry.discretize` and :func:`default_clamp_correction`).
 CLAMP_CORRECTION = 0.125
 
+#: Default exponent of the tip-refined mesh of tapered whiskers (beyond 0.8 L, segment length
+#: ~ (EI(s) / EI(0.8 L)) ** 0.3; see :func:`~whisker.mujoco._geometry.taper_lengths`).
+TAPER_MESH = 0.3
+
 #: Smallest vertex mass of a natural-unit flex rod of a tapered whisker (see :func:`design`).
 MASS_FLOOR = 0.01
 
@@ -164,6 +168,7 @@ def design(
     clamp_correction: float | None = None,
     mass_floor: float | None = None,
     taper_weighting: bool | None = None,
+    taper_mesh: float | None = None,
 ) -> RodDesign:
     """Choose the numerical parameters of the MuJoCo rod for ``whisker``.
 
@@ -218,6 +223,13 @@ def design(
         :func:`~whisker.mujoco._geometry.discretize`); default on for tapered
         whiskers (``not whisker.is_uniform``), where it removes most of the
         small-press error (contact near the thin tip), off for uniform ones.
+    taper_mesh : float, optional
+        Segment lengths ``~ min(1, EI(s) / EI(0.8 L)) ** taper_mesh``
+        (:func:`~whisker.mujoco._geometry.taper_lengths`); default
+        :data:`TAPER_MESH` for tapered whiskers with ``grading`` 1 on the flex
+        backend, else 0 (``grading`` sets the mesh).  Not on the cable: there
+        (rat C2, N = 40) alpha 0.5, delta 0.02 L and alpha 0, delta 0.2 L did
+        not settle in 20000 steps with it.
     """
     backend = check_backend(backend)
     N = check_segments(segments)
@@ -225,7 +237,10 @@ def design(
         raise ValueError(f"name must be an identifier-like string, got {name!r}")
     cc = default_clamp_correction(whisker) if clamp_correction is None else clamp_correction
     tw = (not whisker.is_uniform) if taper_weighting is None else bool(taper_weighting)
-    geo = discretize(whisker, N, grading, cc, tw)
+    if taper_mesh is None:
+        uniform_mesh = abs(float(grading) - 1.0) < 1e-12
+        taper_mesh = TAPER_MESH if (backend == "flex" and not whisker.is_uniform and uniform_mesh) else 0.0
+    geo = discretize(whisker, N, grading, cc, tw, float(taper_mesh))
     L = whisker.length
     r = L / 100.0 if contact_radius is None else float(contact_radius)
     if not math.isfinite(r) or not (0.0 < r <= 0.2 * L):
