@@ -3,6 +3,7 @@
 * one equilibrium of the straight uniform whisker, pressed from rest (target <= 0.2 s),
 * a 30-point loading path to line contact (target <= 5 s),
 * the rat C2 whisker at the four presses of issue 4: error against ``whisker.press`` and time,
+* the rat C2 whisker at small presses (alpha 0.5, delta 0.01-0.1 L: contact near the thin tip), N = 20 / 40,
 * the straight whisker at N = 80 (cost of ``whisker validate --segments ...,80``).
 
 Run: ``python benchmarks/bench_mujoco.py`` (the installed MuJoCo picks the backend: flex on 4.x,
@@ -24,6 +25,7 @@ from whisker.surfaces import Plate
 from whisker.whisker import Whisker
 
 RAT_POINTS = [(0.5, 0.1), (0.5, 0.3), (1.0, 0.1), (0.0, 0.2)]
+SMALL_DELTAS = [0.01, 0.02, 0.05, 0.1]  # alpha 0.5: tip contact, body contact from 0.0193 L
 
 
 def _single(w, segments):
@@ -67,6 +69,15 @@ def main() -> None:
             f"{100 * max(e['fx'], e['fy'], e['moment']):.3f} % (Fx {100 * e['fx']:.3f}, "
             f"Fy {100 * e['fy']:.3f}, M {100 * e['moment']:.3f}), settled {eq.success}"
         )
+    for n in (20, 40):
+        errs = []
+        for f in SMALL_DELTAS:
+            ref = whisker.press(c2, Plate(0.5), f * c2.length)
+            eq = press(c2, Plate(0.5), f * c2.length, segments=n)
+            e = compare(eq, ref)
+            flag = "" if eq.success else " (unsettled)"
+            errs.append(f"{100 * max(e['fx'], e['fy'], e['moment']):.3f}{flag}")
+        print(f"rat C2, alpha 0.5, delta {SMALL_DELTAS} L, N={n}: max error % " + " / ".join(errs))
     times = _single(w, 80)
     print(f"single equilibrium, N=80: median {np.median(times):.3f} s, max {max(times):.3f} s")
 
