@@ -136,15 +136,67 @@ def segment_lengths(length: float, segments: int, grading: float = 1.0) -> np.nd
     return length * w / w.sum()
 
 
-def discretize(whisker, segments: int, grading: float = 1.0, clamp_correction: float = 0.0) -> RodGeometry:
+def taper_lengths(whisker, segments: int, exponent: float, knee: float = 0.8) -> np.ndarray:
+    """Segment lengths (m) refined toward a thin tip: ``h(s) ~ min(1, EI(s) / EI(knee L)) ** exponent``.
+
+    The vertices equidistribute ``int ds / h(s)``: uniform up to ``knee L``, shorter beyond, where
+    ``EI`` falls below ``EI(knee L)``.  Why: the contact shells are rigid, so the bending inside a
+    segment is missing; near a thin tip this matters (rat C2: ``EI(L) / EI(0.8 L) = 1.3e-3``).  On a
+    uniform mesh the tip tangent turned 6.9 % too little per unit tip force at N = 40 (linear
+    theory), which delays the tip -> body transition (alpha 0.5: delta 0.0207 L instead of 0.0193 L)
+    and gave 1.2-2.5 % force errors just past it.  The base is left alone (only 1.22 mean lengths
+    with the defaults on rat C2, tip segment 0.26): a coarser base made the contacts near the base
+    (alpha 1) worse.
+    """
+    N = check_segments(segments)
+    e, k = float(exponent), float(knee)
+    if not (math.isfinite(e) and 0.0 <= e <= 1.0):
+        raise ValueError(f"taper mesh exponent must be in [0, 1], got {exponent!r}")
+    if not (math.isfinite(k) and 0.0 <= k < 1.0):
+        raise ValueError(f"taper mesh knee must be in [0, 1), got {knee!r}")
+    L = whisker.length
+    s = np.linspace(0.0, L, _FINE + 1)
+    EI = np.asarray(whisker.EI(s), dtype=float)
+    f = np.minimum(EI / float(np.interp(k * L, s, EI)), 1.0) ** e
+    cum = np.r_[0.0, np.cumsum(0.5 * (1.0 / f[1:] + 1.0 / f[:-1]) * np.diff(s))]
+    sv = np.interp(np.linspace(0.0, cum[-1], N + 1), cum, s)
+    sv[0], sv[-1] = 0.0, L
+    return np.diff(sv)
+
+
+def discretize(
+    whisker,
+    segments: int,
+    grading: float = 1.0,
+    clamp_correction: float = 0.0,
+    taper_weighting: bool = False,
+    taper_mesh: float = 0.0,
+) -> RodGeometry:
     """Discretise ``whisker`` into ``segments`` edges (graded by ``grading``); see the module docstring.
 
     ``clamp_correction`` ``b`` moves compliance ``b h / EI`` from the clamp vertex to the next one
     (``b = 1/12`` is the Gregory end correction of the trapezoidal rule the vertex springs are).
+
+    ``taper_weighting``: the compliance of every vertex ``i >= 1`` is the moment-weighted
+    ``int hat_i(s) (L - s) / EI(s) ds / (L - s_i)`` (``hat_i`` the piecewise-linear hat of vertex
+    ``i``) instead of the constant-moment cell ``int_cell ds / EI``.  The turning of the edge chords
+    at vertex ``i`` is ``int hat_i M / EI``; the cell rule takes ``M`` constant at ``M(s_i)`` over the
+    cell, which on a steep taper (rat C2: ``EI(L) / EI(0) = 2e-5``) weights the thin distal half of
+    each cell, where the moment is smaller, with the moment of its centre.  With a moment vanishing
+    at the tip (tip contact) the weighted rule is exact for a linear moment.  Measured in linear
+    theory (rat C2, tip contact, N = 40): chain compliance +1.09 % -> -0.07 %.  Identical to the cell
+    rule for a uniform EI on a uniform mesh.
+
+    ``taper_mesh``: exponent of :func:`taper_lengths` (0: ``grading`` sets the mesh).
     """
     N = check_segments(segments)
     L = whisker.length
-    lens = segment_lengths(L, N, grading)
+    if taper_mesh:
+        if abs(check_grading(grading) - 1.0) > 1e-12:
+            raise ValueError("taper_mesh and grading != 1 cannot be combined")
+        lens = taper_lengths(whisker, N, taper_mesh)
+    else:
+        lens = segment_lengths(L, N, grading)
     h = L / N
     rs = rest_shape(whisker)
     s_v = np.r_[0.0, np.cumsum(lens)]
@@ -162,6 +214,22 @@ def discretize(whisker, segments: int, grading: float = 1.0, clamp_correction: f
     lo = np.clip(s_v[:N] - left / 2, 0.0, L)
     hi = np.clip(s_v[:N] + lens / 2, 0.0, L)
     compliance = np.interp(hi, sf, cum) - np.interp(lo, sf, cum)
+    if taper_weighting and N >= 2:
+        # int hat_i(s) w(s) ds with w = (L - s) / EI(s), from the running integrals of w and s w
+        w = (L - sf) * inv
+        c0 = cumulative_simpson(w, x=sf, initial=0.0)
+        c1 = cumulative_simpson(sf * w, x=sf, initial=0.0)
+
+        def lin(a, b, ref):  # int_a^b (s - ref) w ds
+            return (np.interp(b, sf, c1) - np.interp(a, sf, c1)) - ref * (
+                np.interp(b, sf, c0) - np.interp(a, sf, c0)
+            )
+
+        i = np.arange(1, N)
+        sl, si, sr = s_v[i - 1], s_v[i], s_v[i + 1]
+        up = lin(sl, si, sl) / (si - sl)  # rising half of the hat, (s - s_{i-1}) / l_{i-1}
+        down = -lin(si, sr, sr) / (sr - si)  # falling half, (s_{i+1} - s) / l_i
+        compliance[1:N] = (up + down) / (L - si)
     b = float(clamp_correction)
     if not (math.isfinite(b) and 0.0 <= b < 0.5):
         raise ValueError(f"clamp_correction must be in [0, 0.5), got {clamp_correction!r}")
