@@ -400,3 +400,21 @@ def test_real_optional_commands_are_registered():
     except ModuleNotFoundError:
         pytest.skip("whisker.mujoco not available")
     assert "validate" in sub.choices
+
+
+def test_path_takes_the_whisker_options_of_press(capsys):
+    # the rat C2 against a steep plate: tip, then tip + body, then a flat segment
+    rc, out, err = run(capsys, "path", "--whisker", "rat-C2", "--angle=-1.0", "--to", "0.5", "--json")
+    assert rc == 0, err
+    data = json.loads(out)
+    kinds = [e["kind"] for e in data["events"]]
+    assert kinds == ["tip->multi", "point->segment"]
+    w = Whisker.rat("C2")
+    eq = press(w, Plate(-1.0), 0.5 * w.length)
+    assert data["delta_m"][-1] == pytest.approx(0.5 * w.length)
+    assert data["base_moment_Nm"][-1] == pytest.approx(eq.base_moment, rel=1e-9)
+    # a custom SI whisker, and the straight nondimensional default
+    rc, out, _ = run(capsys, "path", "--length", "0.05", "--E", "3.3e9", "--radius", "50e-6", "--json")
+    assert rc == 0 and json.loads(out)["regime"][-1] == "line"
+    rc, out, _ = run(capsys, "path", "--angle", "30deg", "--json")
+    assert rc == 0 and json.loads(out)["delta_m"][-1] == pytest.approx(0.95)

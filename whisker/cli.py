@@ -286,10 +286,10 @@ def build_whisker(args: argparse.Namespace) -> Whisker:
     )
 
 
-def _whisker_options() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(add_help=False)
+def add_whisker_arguments(p: argparse.ArgumentParser, default: str = "the rat C2 preset") -> None:
+    """Add the whisker options that :func:`build_whisker` reads to the parser ``p``."""
     g = p.add_argument_group(
-        "whisker (default: the rat C2 preset)",
+        f"whisker (default: {default})",
         "A preset (--whisker), or a custom whisker: --length with --EI, or with --E and --radius "
         "or --base-radius [--tip-radius] (a cone). All SI.",
     )
@@ -310,6 +310,17 @@ def _whisker_options() -> argparse.ArgumentParser:
         "--curvature", type=float, metavar="K", help="uniform intrinsic curvature, 1/m (+ curls to +y)"
     )
     g.add_argument("--parabola", type=float, metavar="A", help="rest shape y = A x², A in 1/m")
+
+
+def whisker_given(args: argparse.Namespace) -> bool:
+    """True if any whisker option of :func:`add_whisker_arguments` was given."""
+    names = ("whisker", "length", "EI", "E", "radius", "base_radius", "tip_radius", "curvature", "parabola")
+    return any(getattr(args, k) is not None for k in names)
+
+
+def _whisker_options() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(add_help=False)
+    add_whisker_arguments(p)
     q = p.add_argument_group("plate")
     q.add_argument(
         "--angle",

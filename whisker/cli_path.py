@@ -33,21 +33,24 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "path",
         help="loading path of a whisker pressed by a plate (pseudo-arclength continuation)",
         description="Follow the branch from rest of a whisker pressed by a plate and print its events; "
-        "by default a straight uniform whisker with L = EI = 1.",
+        "by default a straight uniform whisker with L = EI = 1; the whisker options are those of "
+        "'whisker press'.",
     )
     p.add_argument("--angle", type=_angle, default=0.0, help="plate angle, e.g. 30deg or 0.5 (rad)")
     p.add_argument("--to", type=float, default=0.95, help="final plate displacement in units of L")
     p.add_argument("--points", type=int, default=200, help="number of displacements")
-    p.add_argument("--rat", default=None, help="use a rat whisker preset, e.g. C2")
-    p.add_argument("--curvature", type=float, default=0.0, help="intrinsic curvature kappa0 L (rad)")
     p.add_argument("--plot", default=None, help="write the loading diagram to this image file")
     p.add_argument("--shapes", type=int, default=0, help="also draw this many deformed shapes")
     p.add_argument("--json", action="store_true", help="print the path as JSON")
+    from .cli import add_whisker_arguments
+
+    add_whisker_arguments(p, default="straight uniform, L = EI = 1")
     p.set_defaults(func=run)
     return p
 
 
 def run(args) -> int:
+    from .cli import build_whisker, whisker_given
     from .continuation import loading_path
     from .surfaces import Plate
     from .whisker import Whisker
@@ -56,7 +59,7 @@ def run(args) -> int:
         raise ValueError(f"--points must be >= 2, got {args.points}")
     if args.shapes < 0:
         raise ValueError(f"--shapes must be >= 0, got {args.shapes}")
-    w = Whisker.rat(args.rat) if args.rat else Whisker(length=1.0, EI=1.0, curvature=args.curvature)
+    w = build_whisker(args) if whisker_given(args) else Whisker(length=1.0, EI=1.0)
     plate = Plate(args.angle)
     path = loading_path(w, plate, np.linspace(0.0, args.to * w.length, args.points))
     if args.json:
