@@ -1189,6 +1189,21 @@ def _copy(a, b, n):
 
 
 @njit(cache=True)
+def _record(outs, straight, k, z, n_int, has_tip, seg, jumped, distal, res, phi1):
+    """Write a landed state as result row ``k`` of the sweep's output arrays ``outs``."""
+    out_z, out_nint, out_tip, out_seg, out_status, out_jumped, out_regime, out_res, out_phi1 = outs
+    _copy(z, out_z[k], MAXZ)
+    out_nint[k] = n_int
+    out_tip[k] = has_tip
+    out_seg[k] = seg
+    out_status[k] = OK
+    out_jumped[k] = jumped
+    out_regime[k] = regime_code(n_int, has_tip, seg, distal, straight)
+    out_res[k] = res
+    out_phi1[k] = phi1
+
+
+@njit(cache=True)
 def _walk_back(geo, ca, sa, c0, n_int, has_tip, seg, z, il, lamT, atol, tol, maxit, W, zout):
     """Solve the regime at ``lam = lamT`` below ``z``'s by natural steps from ``z`` into ``zout``.
 
@@ -1268,6 +1283,7 @@ def sweep(
     K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
     rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab = geo
     straight = icon and kcon == 0.0
+    outs = (out_z, out_nint, out_tip, out_seg, out_status, out_jumped, out_regime, out_res, out_phi1)
     ntar = targets.shape[0]
     maxit = 8
     dsmin = 1e-10
@@ -1334,15 +1350,7 @@ def sweep(
         lamA = z[il]
         if abs(lamT - lamA) <= 1e-14:
             # already there (a target at the start point)
-            _copy(z, out_z[itar], MAXZ)
-            out_nint[itar] = n_int
-            out_tip[itar] = has_tip
-            out_seg[itar] = seg
-            out_status[itar] = OK
-            out_jumped[itar] = jumped
-            out_regime[itar] = regime_code(n_int, has_tip, seg, diagA[D_DISTAL], straight)
-            out_res[itar] = res
-            out_phi1[itar] = diag[D_PHI1]
+            _record(outs, straight, itar, z, n_int, has_tip, seg, jumped, diagA[D_DISTAL], res, diag[D_PHI1])
             itar += 1
             continue
         nstep += 1
@@ -1453,17 +1461,22 @@ def sweep(
                     geo, ca, sa, c0, n_int, has_tip, seg, z, il, lamT, atol, tol, maxit, W, zP
                 )
                 if good:
-                    _copy(zP, out_z[itar], MAXZ)
-                    out_nint[itar] = n_int
-                    out_tip[itar] = has_tip
-                    out_seg[itar] = seg
-                    out_status[itar] = OK
-                    out_regime[itar] = regime_code(n_int, has_tip, seg, diag[D_DISTAL], straight)
-                    out_res[itar] = res_w
-                    out_phi1[itar] = diag[D_PHI1]
+                    _record(
+                        outs,
+                        straight,
+                        itar,
+                        zP,
+                        n_int,
+                        has_tip,
+                        seg,
+                        jumped,
+                        diag[D_DISTAL],
+                        res_w,
+                        diag[D_PHI1],
+                    )
                 else:
                     out_status[itar] = ST_NEWTON
-                out_jumped[itar] = jumped
+                    out_jumped[itar] = jumped
                 itar += 1
                 continue
             # a corrector that strayed: the deviation grows like h**2, aim at half the limit
@@ -1700,15 +1713,7 @@ def sweep(
         _copy(diagB, diagA, NDIAG)
         res = resB
         if land:
-            _copy(z, out_z[itar], MAXZ)
-            out_nint[itar] = n_int
-            out_tip[itar] = has_tip
-            out_seg[itar] = seg
-            out_status[itar] = OK
-            out_jumped[itar] = jumped
-            out_regime[itar] = regime_code(n_int, has_tip, seg, diagA[D_DISTAL], straight)
-            out_res[itar] = res
-            out_phi1[itar] = diag[D_PHI1]
+            _record(outs, straight, itar, z, n_int, has_tip, seg, jumped, diagA[D_DISTAL], res, diag[D_PHI1])
             itar += 1
             if it <= 2:
                 ds = max(ds, min(2.0 * h, dsmax))
