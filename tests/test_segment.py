@@ -130,3 +130,38 @@ def test_targets_between_the_tip_tangency_and_the_start_of_tip_plus_body_are_sol
     f = np.hypot(*r.base_force.T)
     assert abs(f[1] - f[0]) <= 0.01 * f[0]
     assert np.all(np.diff(f) > 0)
+
+
+def test_segment_jacobian_matches_finite_differences():
+    """The exact sensitivities carried across a flat segment (both ends move it) against central
+    differences of the residuals, on a frozen mesh, at a solved state and off it."""
+    from whisker import elastica as E
+    from whisker.solve import _sweep
+
+    plate = Plate(-1.0)
+    st = _start(RAT, plate, 1e-10)
+    sw = _sweep(RAT, st, np.array([0.5 * st.reach]), 1e-10)
+    n_int, has_tip, seg = int(sw.n_int[0]), bool(sw.has_tip[0]), int(sw.seg[0])
+    assert seg == 0 and has_tip
+    geo = E.geo_of(RAT.tables)
+    nz = E.nz_of(n_int, has_tip, seg, E.RIGID)
+    W = E._work()
+
+    def shoot(z, adapt=False):
+        assert E.shoot_w(geo, st.ca, st.sa, st.c0, E.RIGID, n_int, has_tip, seg, z, W, adapt, 1e-12, 1.0)
+        return W[4][: nz - 1].copy(), W[5][: nz - 1, :nz].copy()
+
+    for shift in (0.0, 0.01):
+        z = sw.z[0].copy()
+        z[nz - 2] += shift  # move the far end off the solution
+        shoot(z, adapt=True)
+        _, J = shoot(z)
+        Jfd = np.zeros_like(J)
+        for j in range(nz):
+            h = 1e-7 * max(1.0, abs(z[j]))
+            zp, zm = z.copy(), z.copy()
+            zp[j] += h
+            zm[j] -= h
+            Jfd[:, j] = (shoot(zp)[0] - shoot(zm)[0]) / (2 * h)
+        scale = np.max(np.abs(J), axis=1, keepdims=True)
+        assert np.max(np.abs(J - Jfd) / scale) < 1e-6
