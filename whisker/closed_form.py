@@ -31,7 +31,7 @@ import math
 import numpy as np
 from scipy import special
 
-from .equilibrium import Contact, Equilibrium
+from .equilibrium import REGIMES, Contact, Equilibrium
 from .surfaces import Plate
 
 T_EULER = math.pi**2 / 4.0
@@ -299,7 +299,7 @@ def press_straight(whisker, plate: Plate, delta: float, n: int = 201) -> Equilib
     s, x, y, phi = shape_nd(a, max(d, 0.0), n)
     Fs, Ms = whisker.force_scale, whisker.moment_scale
     force = np.array([float(sol["fx"]), float(sol["fy"])]) * Fs
-    regime = ("none", "tip", "body", "line", "multi")[int(sol["regime"])]
+    regime = REGIMES[int(sol["regime"])]
     contacts: tuple[Contact, ...] = ()
     lam = float(sol["lam"])
     if regime == "tip":

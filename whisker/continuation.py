@@ -1003,17 +1003,16 @@ def loading_path(whisker: Whisker, plate: Plate, deltas, *, atol: float = 1e-12)
     nrm = np.array([-st.ca, st.sa])
     idx = np.nonzero(act)[0]
     good = np.ones(n, bool)
-    for k, i in enumerate(idx):
-        if sw.status[k] != elastica.OK:
-            good[i:] = False
-            break
-        z = sw.z[k]
-        fz = solve._forces(z, int(sw.n_int[k]), bool(sw.has_tip[k]), int(sw.seg[k]))
-        force[i] = fz.total * nrm * Fs
-        moment[i] = fz.m0 * Ms
-        regime[i] = REGIMES[int(sw.regime[k])]
-        blen[i] = fz.flat_length(int(sw.regime[k])) * L
-        tip[i] = sw.tip_angle[k]
+    bad = np.nonzero(sw.status != elastica.OK)[0]
+    nok = int(bad[0]) if bad.size else len(idx)  # the path ends at its first failure
+    good[idx[nok:]] = False
+    m0, P, flat = elastica.forces_batch(sw.z, sw.n_int, sw.has_tip, sw.seg, sw.regime)
+    ok = idx[:nok]
+    force[ok] = P[:nok, None] * nrm * Fs
+    moment[ok] = m0[:nok] * Ms
+    regime[ok] = np.asarray(REGIMES, dtype=object)[sw.regime[:nok]]
+    blen[ok] = flat[:nok] * L
+    tip[ok] = sw.tip_angle[:nok]
     for name, lam, desc in sw.events:
         tE = math.nan
         events.append(Event(name, lam * L, desc, tE))

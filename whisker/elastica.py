@@ -1864,13 +1864,21 @@ def shape_result(geo, ca, sa, c0, n_int, has_tip, seg, z, atol, n_points, straig
 
 
 @njit(cache=True)
+def flat_length(ss, seg, s2, regime):
+    """Length lying flat on the plate: a flat segment's, a line contact's, or 0."""
+    if seg >= 0:
+        return s2 - ss[seg]
+    return 1.0 - ss[0] if regime == 3 else 0.0
+
+
+@njit(cache=True)
 def forces_batch(Z, n_int, has_tip, seg, regime):
     """Per row of sweep results: base moment, total contact force and the length lying flat on
     the plate (a line contact's or a flat segment's; 0 if none), by :func:`unpack`."""
     n = Z.shape[0]
     m0 = np.empty(n)
     P = np.empty(n)
-    flat = np.zeros(n)
+    flat = np.empty(n)
     ps = np.zeros(MAXI + 1)
     ss = np.zeros(MAXI + 1)
     for k in range(n):
@@ -1880,10 +1888,7 @@ def forces_batch(Z, n_int, has_tip, seg, regime):
             tot += ps[i]
         m0[k] = m
         P[k] = tot
-        if seg[k] >= 0:
-            flat[k] = s2 - ss[seg[k]]
-        elif regime[k] == 3:
-            flat[k] = 1.0 - ss[0]
+        flat[k] = flat_length(ss, seg[k], s2, regime[k])
     return m0, P, flat
 
 

@@ -95,16 +95,21 @@ _REST_CACHE: dict = {}
 _EULER_CACHE: dict = {}
 
 
-def _rest(whisker: Whisker):
-    key = id(whisker)
-    hit = _REST_CACHE.get(key)
+def _memo(cache: dict, whisker: Whisker, key, make):
+    """``make()``, computed once per live ``whisker`` object and ``key`` (at most 64 kept)."""
+    k = (id(whisker), key)
+    hit = cache.get(k)
     if hit is not None and hit[0] is whisker:
         return hit[1]
-    rest = elastica.rest_shape_nd(whisker.tables, 300)
-    if len(_REST_CACHE) > 64:
-        _REST_CACHE.clear()
-    _REST_CACHE[key] = (whisker, rest)
-    return rest
+    value = make()
+    if len(cache) > 64:
+        cache.clear()
+    cache[k] = (whisker, value)
+    return value
+
+
+def _rest(whisker: Whisker):
+    return _memo(_REST_CACHE, whisker, None, lambda: elastica.rest_shape_nd(whisker.tables, 300))
 
 
 _SQUARE = 1e-15  # plate angle (rad) and curvature x L below which the start is the perfect bifurcation
@@ -120,10 +125,10 @@ def _euler_load(whisker: Whisker, atol: float) -> float:
     load is scanned up from zero in 5 % steps (far closer than any two
     buckling loads) and the first sign change is refined.
     """
-    key = (id(whisker), atol)
-    hit = _EULER_CACHE.get(key)
-    if hit is not None and hit[0] is whisker:
-        return hit[1]
+    return _memo(_EULER_CACHE, whisker, atol, lambda: _first_buckling_load(whisker, atol))
+
+
+def _first_buckling_load(whisker: Whisker, atol: float) -> float:
     geo = elastica.geo_of(whisker.tables)
     W = elastica._work()
     J = W[5]
@@ -141,11 +146,7 @@ def _euler_load(whisker: Whisker, atol: float) -> float:
         lo, hi = hi, hi * 1.05
     from scipy.optimize import brentq
 
-    p1 = float(brentq(d_moment, lo, hi, args=(0.005,), xtol=1e-15, rtol=1e-15))
-    if len(_EULER_CACHE) > 64:
-        _EULER_CACHE.clear()
-    _EULER_CACHE[key] = (whisker, p1)
-    return p1
+    return float(brentq(d_moment, lo, hi, args=(0.005,), xtol=1e-15, rtol=1e-15))
 
 
 def _hermite_xy(sig, x, y, phi, s):
@@ -198,7 +199,7 @@ def _start(whisker: Whisker, plate: Plate, atol: float) -> _Start:
             # bifurcates; follow the side curving toward +y, or the side a (numerically tiny)
             # imperfection picks: its corner is far below the first continuation step
             z0[1] = _euler_load(whisker, atol)
-            k0_mean = float(np.sum(whisker.tables.k0[:, 0] * np.diff(whisker.tables.edges)))
+            k0_mean = float(np.sum(k0[:, 0] * np.diff(whisker.tables.edges)))
             t0[0] = -1.0 if (a < 0.0 or (a == 0.0 and k0_mean < 0.0)) else 1.0
             use_t0 = True
     elif i == 0:
@@ -296,44 +297,13 @@ def _resample(rec: np.ndarray, n_points: int) -> np.ndarray:
     return elastica.resample_nodes(rec, max(int(n_points), 2))
 
 
-@dataclass(frozen=True)
-class _Forces:
-    """The unknowns of a rigid-loading state, by name (nondimensional)."""
-
-    m0: float
-    ps: np.ndarray  # interior contact forces (a segment's: its total load)
-    ss: np.ndarray  # interior contact arc lengths (a segment's: its near end)
-    ptip: float
-    seg: int  # index of the flat segment, or -1
-    s2: float  # its far end
-    lam: float
-
-    @property
-    def total(self) -> float:
-        return float(sum(self.ps.tolist()) + self.ptip)
-
-    def flat_length(self, regime: int) -> float:
-        """Length lying flat on the plate: the line contact's, or the flat segment's."""
-        if self.seg >= 0:
-            return float(self.s2 - self.ss[self.seg])
-        return float(1.0 - self.ss[0]) if regime == 3 else 0.0
-
-
-def _forces(z, n_int, has_tip, seg) -> _Forces:
-    ps = np.zeros(elastica.MAXI + 1)
-    ss = np.zeros(elastica.MAXI + 1)
-    m0, ptip, s2, lam = elastica.unpack(z, n_int, has_tip, seg, elastica.RIGID, ps, ss)
-    return _Forces(m0, ps[:n_int].copy(), ss[:n_int].copy(), ptip, seg, s2, lam)
-
-
-def _segment_moment(geo, fz: _Forces, r1, sign, p1, p2) -> float:
-    """Moment about the base (``sum p tau . r``) of a flat segment's load, from its pieces.
+def _segment_moment(geo, s1, s2, r1, sign, p1, p2) -> float:
+    """Moment about the base (``sum p tau . r``) of the load of a flat segment ``[s1, s2]``.
 
     End forces ``p1``, ``p2`` and the pressure ``q = -sign F''`` (``F = EI
-    k0``) along ``r(s) = r1 + (s - s1) sign tau``; integrated by parts, so it
+    k0``) along ``tau . r(s) = r1 + (s - s1) sign``; integrated by parts, so it
     checks the solver's moment bookkeeping independently.
     """
-    s1, s2 = fz.ss[fz.seg], fz.s2
     F_1, dF_1, _ = elastica._flat_moment(*geo, s1)
     F_2, dF_2, _ = elastica._flat_moment(*geo, s2)
     b = s2 - s1
@@ -366,26 +336,26 @@ def _equilibrium(
     rec, nodes, diag, px, py, residual, gap_min, m0, ps, ss, ptip, s2, lam, regime_id = elastica.shape_result(
         geo, st.ca, st.sa, st.c0, n_int, has_tip, seg, z, atol, n_points, whisker.is_straight
     )
-    fz = _Forces(m0, ps, ss, ptip, seg, s2, lam)
     contacts = []
     for i in range(n_int):
-        f = fz.ps[i] * nrm * Fs
+        f = ps[i] * nrm * Fs
         r1 = np.array([px[i], py[i]])
         if i == seg:
             # the segment's load acts at its centre of pressure on the plate line
-            phi1 = nodes[np.argmin(np.abs(nodes[:, 0] - fz.ss[i])), 3]
+            phi1 = nodes[np.argmin(np.abs(nodes[:, 0] - ss[i])), 3]
             sign = 1.0 if tau @ np.array([math.cos(phi1), math.sin(phi1)]) >= 0.0 else -1.0
-            m_seg = _segment_moment(geo, fz, float(tau @ r1), sign, diag[elastica.D_P1], diag[elastica.D_P2])
-            cp = r1 + (m_seg / fz.ps[i] - tau @ r1) * tau if fz.ps[i] > 0 else r1
-            contacts.append(Contact("segment", fz.ss[i] * L, (fz.ss[i] * L, fz.s2 * L), f, cp * L))
+            p1, p2 = diag[elastica.D_P1], diag[elastica.D_P2]
+            m_seg = _segment_moment(geo, ss[i], s2, float(tau @ r1), sign, p1, p2)
+            cp = r1 + (m_seg / ps[i] - tau @ r1) * tau if ps[i] > 0 else r1
+            contacts.append(Contact("segment", ss[i] * L, (ss[i] * L, s2 * L), f, cp * L))
         elif regime_id == 3:
-            contacts.append(Contact("segment", fz.ss[i] * L, (fz.ss[i] * L, L), f, r1 * L))
+            contacts.append(Contact("segment", ss[i] * L, (ss[i] * L, L), f, r1 * L))
         else:
-            contacts.append(Contact("point", fz.ss[i] * L, None, f, r1 * L))
+            contacts.append(Contact("point", ss[i] * L, None, f, r1 * L))
     if has_tip:
         contacts.append(
             Contact(
-                "point", L, None, fz.ptip * nrm * Fs, np.array([diag[elastica.D_X1], diag[elastica.D_Y1]]) * L
+                "point", L, None, ptip * nrm * Fs, np.array([diag[elastica.D_X1], diag[elastica.D_Y1]]) * L
             )
         )
     regime = REGIMES[regime_id]
@@ -410,9 +380,9 @@ def _equilibrium(
         message=msg,
         contact=regime,
         contacts=tuple(contacts),
-        base_force=fz.total * nrm * Fs,
-        base_moment=float(fz.m0) * Ms,
-        contact_length=fz.flat_length(regime_id) * L,
+        base_force=(float(np.sum(ps)) + ptip) * nrm * Fs,
+        base_moment=float(m0) * Ms,
+        contact_length=float(elastica.flat_length(ss, seg, s2, regime_id)) * L,
         tip_angle=float(rec[-1, 3]),
         s=s,
         x=x,
