@@ -53,7 +53,8 @@ def test_path_si_units_scale():
 def test_path_alpha0_reports_bifurcation_and_transition():
     p = C.loading_path(STRAIGHT, Plate(0.0), np.linspace(0.0, 0.9, 50))
     assert p.success
-    assert p.events[0].kind == "branch" and p.events[0].t_over_tE == -1.0
+    assert p.events[0].kind == "branch" and p.events[0].t_over_tE == pytest.approx(-1.0, abs=1e-12)
+    assert "+y" in p.events[0].description
     tl = [e for e in p.events if e.kind == "tip->line"]
     assert len(tl) == 1 and abs(tl[0].delta - 0.543053) < 5e-7
     sol = closed_form.solve_nd(0.0, p.delta)
@@ -356,3 +357,19 @@ def test_plots_and_cli(tmp_path):
     assert args.func(args) == 0 and out.stat().st_size > 10000
     with pytest.raises(SystemExit):
         ap.parse_args(["path", "--angle", "thirty"])
+
+
+def test_branch_event_of_a_cone_reports_its_own_buckling_load():
+    # a tapered straight whisker buckles below the uniform Euler load: the event says where
+    from test_solver import _first_buckling_load
+
+    w = Whisker(0.01, E=3.3e9, base_radius=3e-5, tip_radius=1e-5)
+    p = C.loading_path(w, Plate(0.0), np.linspace(0.0, 0.2, 20) * w.length)
+    ev = p.events[0]
+    assert ev.kind == "branch"
+    assert ev.t_over_tE == pytest.approx(-_first_buckling_load(w) / (math.pi**2 / 4), rel=1e-8)
+    assert -0.5 < ev.t_over_tE < 0.0
+    # with the plate tilted by a hair below zero the mirror side is followed, and said
+    q = C.loading_path(w, Plate(-1e-300), np.linspace(0.0, 0.2, 20) * w.length)
+    assert "-y" in q.events[0].description
+    assert np.allclose(q.base_moment, -p.base_moment, rtol=1e-12, atol=0)

@@ -994,9 +994,10 @@ def loading_path(whisker: Whisker, plate: Plate, deltas, *, atol: float = 1e-12)
             Event(
                 "branch",
                 st.delta0 * L,
-                "the straight state bifurcates at the Euler load "
-                "(t/t_E = -1); the branch curving toward +y is followed",
-                -1.0,
+                "the straight state bifurcates at its first buckling load; the branch curving toward "
+                + ("+y" if st.t0[0] > 0 else "-y")
+                + " is followed",
+                -st.z0[1] / (math.pi**2 / 4.0),
                 0,
             )
         )
