@@ -110,3 +110,19 @@ def test_mass_floor_validated_and_masses_follow_stiffness():
     assert np.all(design(rat_whisker("C2"), 20, natural=True, mass_floor=1.0).vertex_mass == 1.0)
     with pytest.raises(ValueError, match="mass_floor"):
         design(rat_whisker("C2"), 20, natural=True, mass_floor=0.0)
+
+
+def test_mesh_and_contact_options_validated():
+    from whisker.mujoco.press import PressTwin
+
+    rat = rat_whisker("C2")
+    for bad in (-0.1, 1.5, math.nan):
+        with pytest.raises(ValueError, match="taper_mesh"):
+            design(rat, 20, taper_mesh=bad)
+    with pytest.raises(ValueError, match="taper_mesh and grading"):
+        design(rat, 20, taper_mesh=0.3, grading=2.0)
+    with pytest.raises(ValueError, match="planar=True"):
+        design(rat, 20, backend="flex", contact_geom="vertex", planar=False)
+    for bad in (0.0, -1e-8, math.inf):
+        with pytest.raises(ValueError, match="pen_tol"):
+            PressTwin(Whisker(0.05, EI=1e-7), Plate(0.3), 10, pen_tol=bad)

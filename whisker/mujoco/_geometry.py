@@ -136,8 +136,12 @@ def segment_lengths(length: float, segments: int, grading: float = 1.0) -> np.nd
     return length * w / w.sum()
 
 
-def taper_lengths(whisker, segments: int, exponent: float, knee: float = 0.8) -> np.ndarray:
-    """Segment lengths (m) refined toward a thin tip: ``h(s) ~ min(1, EI(s) / EI(knee L)) ** exponent``.
+_TAPER_KNEE = 0.8  # fraction of the length beyond which the tip-refined mesh shortens its segments
+
+
+def taper_lengths(whisker, segments: int, exponent: float) -> np.ndarray:
+    """Segment lengths (m) refined toward a thin tip: ``h(s) ~ min(1, EI(s) / EI(knee L)) ** exponent``
+    with ``knee = 0.8``.
 
     The vertices equidistribute ``int ds / h(s)``: uniform up to ``knee L``, shorter beyond, where
     ``EI`` falls below ``EI(knee L)``.  Why: the contact shells are rigid, so the bending inside a
@@ -149,11 +153,11 @@ def taper_lengths(whisker, segments: int, exponent: float, knee: float = 0.8) ->
     (alpha 1) worse.
     """
     N = check_segments(segments)
-    e, k = float(exponent), float(knee)
+    e, k = float(exponent), _TAPER_KNEE
     if not (math.isfinite(e) and 0.0 <= e <= 1.0):
-        raise ValueError(f"taper mesh exponent must be in [0, 1], got {exponent!r}")
-    if not (math.isfinite(k) and 0.0 <= k < 1.0):
-        raise ValueError(f"taper mesh knee must be in [0, 1), got {knee!r}")
+        raise ValueError(
+            f"taper_mesh (the exponent of the tip-refined mesh) must be in [0, 1], got {exponent!r}"
+        )
     L = whisker.length
     s = np.linspace(0.0, L, _FINE + 1)
     EI = np.asarray(whisker.EI(s), dtype=float)
