@@ -416,5 +416,10 @@ def test_path_takes_the_whisker_options_of_press(capsys):
     # a custom SI whisker, and the straight nondimensional default
     rc, out, _ = run(capsys, "path", "--length", "0.05", "--E", "3.3e9", "--radius", "50e-6", "--json")
     assert rc == 0 and json.loads(out)["regime"][-1] == "line"
-    rc, out, _ = run(capsys, "path", "--angle", "30deg", "--json")
+    rc, out, _ = run(capsys, "path", "--angle", "pi/6", "--json")
     assert rc == 0 and json.loads(out)["delta_m"][-1] == pytest.approx(0.95)
+    # bad whisker options are refused with the option named, as for press
+    rc, _, err = run(capsys, "path", "--whisker", "rat-Z9")
+    assert rc == 2 and "--whisker" in err
+    rc, _, err = run(capsys, "path", "--EI", "1.0")
+    assert rc == 2 and "--length" in err

@@ -13,20 +13,6 @@ import math
 import numpy as np
 
 
-def _angle(text: str) -> float:
-    s = str(text).strip().lower()
-    try:
-        if s.endswith("deg"):
-            return math.radians(float(s[:-3]))
-        if s.endswith("rad"):
-            return float(s[:-3])
-        return float(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"angle must be a number with optional 'deg' or 'rad', got {text!r}"
-        ) from None
-
-
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Add the ``path`` sub-command to an ``argparse`` sub-parser collection."""
     p = subparsers.add_parser(
@@ -36,14 +22,19 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "by default a straight uniform whisker with L = EI = 1; the whisker options are those of "
         "'whisker press'.",
     )
-    p.add_argument("--angle", type=_angle, default=0.0, help="plate angle, e.g. 30deg or 0.5 (rad)")
+    from .cli import _argtype, add_whisker_arguments, parse_angle
+
+    p.add_argument(
+        "--angle",
+        type=_argtype(parse_angle, "angle"),
+        default=0.0,
+        help="plate angle: 30deg, 0.5 (rad), pi/6",
+    )
     p.add_argument("--to", type=float, default=0.95, help="final plate displacement in units of L")
     p.add_argument("--points", type=int, default=200, help="number of displacements")
     p.add_argument("--plot", default=None, help="write the loading diagram to this image file")
     p.add_argument("--shapes", type=int, default=0, help="also draw this many deformed shapes")
     p.add_argument("--json", action="store_true", help="print the path as JSON")
-    from .cli import add_whisker_arguments
-
     add_whisker_arguments(p, default="straight uniform, L = EI = 1")
     p.set_defaults(func=run)
     return p
