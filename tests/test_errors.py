@@ -80,6 +80,9 @@ def test_batch_bad_input():
         press_batch(w, 0.1, 0.001, method="shooting")
     with pytest.raises(ValueError, match="closed"):
         press_batch(w, 0.1, 0.001, method="closed")  # a curved whisker has no closed form
+    for bad in (0, -1, 1.5):
+        with pytest.raises(ValueError, match="workers"):
+            press_batch(w, 0.1, 0.001, workers=bad)
 
 
 @pytest.mark.parametrize("atol", [0.0, 1e-2, math.nan])

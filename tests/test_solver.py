@@ -8,6 +8,7 @@ import pytest
 from whisker import Plate, Whisker, press, press_batch, transition
 from whisker.baseline import bvp_tip, rest_guess
 from whisker.closed_form import solve_nd
+from whisker.solve import _start
 
 ANGLES = np.linspace(-1.5, 1.5, 13)  # includes 0
 DELTAS = np.linspace(0.01, 0.95, 24)
@@ -166,3 +167,33 @@ def test_alpha_zero_starts_at_the_first_buckling_load(q):
     assert a.success.all() and b.success.all()
     assert np.allclose(a.base_force, b.base_force, rtol=1e-4, atol=0)
     assert np.allclose(a.base_moment, b.base_moment, rtol=1e-4)
+
+
+def test_batch_threads_do_not_change_the_result():
+    """Angles are swept in parallel threads (the compiled sweep releases the GIL): the result is
+    bit-identical to one thread, on a grid that visits tip, body and multi contact and flat
+    segments."""
+    w = Whisker.rat("C2")
+    angles = np.linspace(-1.1, 1.1, 6)
+    reach = np.array([_start(w, Plate(float(a)), 1e-12).reach for a in angles])
+    deltas = np.linspace(0.01, 0.95, 12)[None, :] * reach[:, None] * w.length
+    angles = angles[:, None]
+    one = press_batch(w, angles, deltas, workers=1)
+    two = press_batch(w, angles, deltas, workers=2)
+    assert one.success.all()
+    assert set(one.regime_names.ravel()) >= {"tip", "body", "multi"}
+    assert (one.contact_length > 0).any()
+    for name in ("base_force", "base_moment", "regime", "contact_length", "tip_angle", "status"):
+        assert np.array_equal(getattr(one, name), getattr(two, name)), name
+
+
+def test_quintic_hermite_predictor_is_exact_for_quintics():
+    from whisker.elastica import _hermite5
+
+    c = np.array([2.0, -1.0, 3.0, -1.0, 0.5, -2.0])
+    f = np.polynomial.Polynomial(c)
+    df = f.deriv()
+    x = (0.1, 0.15, 0.21)
+    args = [v for xk in x for v in (f(xk), df(xk))]
+    for xt in (0.23, 0.3, 0.05):
+        assert _hermite5(*x, *args, xt) == pytest.approx(f(xt), abs=1e-13)

@@ -62,6 +62,7 @@ NDIAG = D_GPP + MAXI
 
 EPS_TIP = 2e-3  # where a body contact emerging from the tip is first placed (units of L)
 PEN_TOL = 1e-10  # penetration tolerance (units of L)
+XTOL = 1e-10  # a corrector checks without sensitivities once its next update is predicted below this
 LINE_TOL = 1e-9  # a distal span within this of the plate lies on it
 
 # sweep status codes
@@ -236,6 +237,12 @@ def _rk_step(PR, PK, h, Y, n, nz, Cm, P, dCm, dP, tx, ty, K, Yt):
                 Y[k] += bh * K[i, k]
 
 
+@njit(cache=True, inline="always")
+def _root8(x):
+    """``x ** (1/8)`` by three square roots (the step controller's exponent; pow costs more)."""
+    return math.sqrt(math.sqrt(math.sqrt(x)))
+
+
 @njit(cache=True)
 def _stage_profiles(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, s0, h, PR, PK):
     if uni and icon:
@@ -398,7 +405,7 @@ def _integrate(
             if err > 1.0 or not math.isfinite(err):
                 for i in range(n):
                     Y[i] = Ys[i]
-                h = abs(hh) * max(0.2, 0.9 * err ** (-1.0 / 8.0)) if math.isfinite(err) else 0.25 * abs(hh)
+                h = abs(hh) * max(0.2, 0.9 / _root8(err)) if math.isfinite(err) else 0.25 * abs(hh)
                 rejected = True
                 if ntry > 4 * MAXST or h < 1e-14:
                     return False, nrec
@@ -407,7 +414,7 @@ def _integrate(
             # (a tapered whisker's error grows along s): fewer tries for about the same mesh
             fmax = 1.0 if rejected else 4.0
             rejected = False
-            h = min(hmax, abs(hh) * (min(fmax, 0.8 * err ** (-1.0 / 8.0)) if err > 0.0 else fmax))
+            h = min(hmax, abs(hh) * (min(fmax, 0.8 / _root8(err)) if err > 0.0 else fmax))
             mesh[jseg, k + 1] = f1
         k += 1
         g1 = nx * Y[0] + ny * Y[1] - c
@@ -624,8 +631,18 @@ def shoot(
         J[i, nz - 1] = 0.0
     nrec = 0
     sprev = 0.0
+    # from the clamp to the first contact the state starts fixed and the unknowns enter only
+    # through (Cm, P): integrate the two sensitivities to those and combine them afterwards
+    red = n_int > 0 and ns > 2
+    dC2 = np.zeros(2)
+    dP2 = np.zeros(2)
+    dC2[0] = 1.0
+    dP2[1] = 1.0
     for i in range(n_int):
         si = z[s_off + i]
+        first = red and i == 0
+        n_i, ns_i = (9, 2) if first else (n, ns)
+        dC_i, dP_i = (dC2, dP2) if first else (dCm, dP)
         ok, nrec = _integrate(
             rc,
             kc,
@@ -640,12 +657,12 @@ def shoot(
             sprev,
             si,
             Y,
-            n,
-            ns,
+            n_i,
+            ns_i,
             Cm,
             P,
-            dCm,
-            dP,
+            dC_i,
+            dP_i,
             tx,
             ty,
             nx,
@@ -667,6 +684,13 @@ def shoot(
         )
         if not ok:
             return False, nrec
+        if first:
+            # Y[3 + k], Y[5 + k], Y[7 + k]: x, y, phi sensitivities to Cm (k = 0) and P (k = 1)
+            uxc, uxp, uyc, uyp, upc, upp = Y[3], Y[4], Y[5], Y[6], Y[7], Y[8]
+            for j in range(ns):
+                Y[3 + j] = dCm[j] * uxc + dP[j] * uxp
+                Y[3 + ns + j] = dCm[j] * uyc + dP[j] * uyp
+                Y[3 + 2 * ns + j] = dCm[j] * upc + dP[j] * upp
         x = Y[0]
         y = Y[1]
         ph = Y[2]
@@ -882,9 +906,13 @@ def _work():
 
 
 @njit(cache=True)
-def shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, W, adapt, atol, hmax):
-    """:func:`shoot` on the work arrays ``W`` of :func:`_work` (no shape recorded); returns ``ok``."""
+def shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, W, adapt, atol, hmax, sens=True):
+    """:func:`shoot` on the work arrays ``W`` of :func:`_work` (no shape recorded); returns ``ok``.
+
+    Without ``sens`` only the residuals and ``diag`` are computed, and the
+    Jacobian in ``W`` is left as it was (the pass scribbles on ``A``)."""
     K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
+    Jw = J if sens else A
     ok, _ = shoot(
         geo,
         ca,
@@ -900,7 +928,7 @@ def shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, W, adapt, atol, hmax)
         atol,
         hmax,
         R,
-        J,
+        Jw,
         diag,
         px,
         py,
@@ -909,6 +937,7 @@ def shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, W, adapt, atol, hmax)
         Ys,
         Y,
         rec,
+        sens,
     )
     return ok
 
@@ -945,10 +974,10 @@ def newton(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, e, e0, atol, tol, maxi
 
 
 @njit(cache=True)
-def _residual(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, e, e0, W, adapt, atol):
-    """Shoot at ``z`` (Jacobian into ``W``); returns ``(ok, max-norm residual, e . z - e0)``."""
+def _residual(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, e, e0, W, adapt, atol, sens=True):
+    """Shoot at ``z`` (Jacobian into ``W`` if ``sens``); returns ``(ok, max-norm residual, e . z - e0)``."""
     R = W[4]
-    ok = shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, W, adapt, atol, 1.0)
+    ok = shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, W, adapt, atol, 1.0, sens)
     if not ok:
         return False, 1e300, 0.0
     nz = nz_of(n_int, has_tip, seg, mode)
@@ -993,27 +1022,41 @@ def _correct(geo, ca, sa, c0, n_int, has_tip, seg, z, e, e0, atol, tol, maxit, W
     nz = nz_of(n_int, has_tip, seg, RIGID)
     res = 1e300
     dev = 0.0
+    bprev = 0.0
+    light = False
     for it in range(maxit + 1):
         rprev = res
         ok, res, ex = _residual(
-            geo, ca, sa, c0, RIGID, n_int, has_tip, seg, z, e, e0, W, adapt and it == 0, atol
+            geo, ca, sa, c0, RIGID, n_int, has_tip, seg, z, e, e0, W, adapt and it == 0, atol, not light
         )
         if not ok:
             return False, it, 1e300, dev
         if res <= tol:
             return True, it, res, dev
+        if light:
+            # the predicted convergence did not come: the Jacobian here after all
+            ok, res, ex = _residual(geo, ca, sa, c0, RIGID, n_int, has_tip, seg, z, e, e0, W, False, atol)
+            if not ok:
+                return False, it, 1e300, dev
         if it == maxit or (it >= 3 and res > 0.5 * rprev):
             break
         ok, sg = _newton_step(W, nz, e, ex)
         if not ok:
             return False, it, res, dev
+        bn = 0.0
         for j in range(nz):
             z[j] += b[j]
             dev = max(dev, wt[j] * abs(z[j] - zP[j]))
+            bn = max(bn, wt[j] * abs(b[j]))
         if it == 0 and sgn != 0.0 and sg != sgn:
             return False, 1, res, dev if dev > devmax else 0.0
         if dev > devmax:
             return False, it + 1, res, dev
+        # quadratic convergence leaves an error of about bn**3 / bprev**2 after this update: if
+        # that is negligible, the next pass only checks the residual (no sensitivities, ~half the
+        # cost); the Jacobian kept is the one of the last iterate, as good for the tangent
+        light = it >= 1 and bn * bn * bn <= XTOL * bprev * bprev
+        bprev = bn
     return False, maxit, res, dev
 
 
@@ -1204,6 +1247,24 @@ def _record(outs, straight, k, z, n_int, has_tip, seg, jumped, distal, res, phi1
 
 
 @njit(cache=True)
+def _hermite5(x0, x1, x2, f0, d0, f1, d1, f2, d2, xt):
+    """The quintic through ``(x_k, f_k)`` with slopes ``d_k`` (``x0 < x1 < x2``), at ``xt``:
+    Newton's divided differences on the doubled nodes."""
+    X = (x0, x0, x1, x1, x2, x2)
+    Q = np.array([f0, f0, f1, f1, f2, f2])
+    D = (d0, d1, d2)
+    for i in range(5, 0, -1):
+        Q[i] = D[i // 2] if i % 2 == 1 else (Q[i] - Q[i - 1]) / (X[i] - X[i - 1])
+    for k in range(2, 6):
+        for i in range(5, k - 1, -1):
+            Q[i] = (Q[i] - Q[i - 1]) / (X[i] - X[i - k])
+    p = Q[5]
+    for i in range(4, -1, -1):
+        p = p * (xt - X[i]) + Q[i]
+    return p
+
+
+@njit(cache=True)
 def _walk_back(geo, ca, sa, c0, n_int, has_tip, seg, z, il, lamT, atol, tol, maxit, W, zout):
     """Solve the regime at ``lam = lamT`` below ``z``'s by natural steps from ``z`` into ``zout``.
 
@@ -1240,7 +1301,7 @@ def _walk_back(geo, ca, sa, c0, n_int, has_tip, seg, z, il, lamT, atol, tol, max
     return False, math.inf
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def sweep(
     geo,
     ca,
@@ -1341,7 +1402,10 @@ def sweep(
     zAd = np.zeros(MAXZ)
     tprev = np.zeros(MAXZ)
     zprev = np.zeros(MAXZ)
+    tpp = np.zeros(MAXZ)
+    zpp = np.zeros(MAXZ)
     hprev = 0.0
+    have2 = False  # zpp, tpp: the point before zprev, on the same smooth stretch
     adapt_next = True
     while status == OK and itar < ntar:
         nz = nz_of(n_int, has_tip, seg, RIGID)
@@ -1373,6 +1437,9 @@ def sweep(
             and t[il] > 0.05
             and 0.5 * tprev[il] < t[il] < 2.0 * tprev[il]
         )
+        dl2 = zprev[il] - zpp[il]
+        # with a third point on the stretch: quintic Hermite, O(d delta^6)
+        herm5 = herm and have2 and dl2 > 0.0 and tpp[il] > 0.05 and 0.5 * tpp[il] < t[il] < 2.0 * tpp[il]
         if herm:
             u = 1.0 + (lamT - lamA) / dlp
             u2 = u * u
@@ -1383,7 +1450,12 @@ def sweep(
             b11 = (u3 - u2) * dlp / t[il]
         dist = 0.0
         for j in range(nz):
-            if herm:
+            if herm5:
+                zP[j] = _hermite5(
+                    zpp[il], zprev[il], lamA, zpp[j], tpp[j] / tpp[il], zprev[j], tprev[j] / tprev[il],
+                    z[j], t[j] / t[il], lamT,
+                )  # fmt: skip
+            elif herm:
                 zP[j] = b00 * zprev[j] + b10 * tprev[j] + b01 * z[j] + b11 * t[j]
             else:
                 zP[j] = z[j] + h * t[j] + cq * (t[j] - tprev[j])
@@ -1702,6 +1774,9 @@ def sweep(
             nev += 1
             if t[il] > 0.0:
                 jumped = True
+        have2 = hprev > 0.0
+        _copy(zprev, zpp, MAXZ)
+        _copy(tprev, tpp, MAXZ)
         _copy(z, zprev, MAXZ)
         _copy(zB, z, MAXZ)
         _weights(z, n_int, has_tip, wt)

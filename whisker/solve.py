@@ -11,6 +11,8 @@ whiskers take the closed form of :mod:`whisker.closed_form` unless
 from __future__ import annotations
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -63,6 +65,14 @@ def residual_tolerance(atol: float) -> float:
     so it includes the discretisation error, which scales with ``atol``.
     """
     return 10 * _TOL + 10.0 * atol
+
+
+def _check_workers(workers) -> int:
+    if workers is None:
+        return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    if not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1 (threads), got {workers!r}")
+    return int(workers)
 
 
 def _check_points(n_points) -> int:
@@ -554,6 +564,7 @@ def press_batch(
     gap: float = 0.0,
     method: str = "auto",
     atol: float = DEFAULT_ATOL,
+    workers: int | None = None,
 ) -> BatchResult:
     """Many rigid-loading equilibria at once: one call for a grid of (angle, delta).
 
@@ -573,6 +584,10 @@ def press_batch(
         Plate gap in m (see :class:`Plate`).
     method, atol
         As for :func:`press`.
+    workers : int, optional
+        Threads that run the sweeps (one angle each; the compiled sweep
+        releases the GIL).  Default: the CPUs this process may use.  The
+        result does not depend on it.
 
     Returns
     -------
@@ -592,6 +607,7 @@ def press_batch(
     if not np.all(np.isfinite(a)) or np.any(np.abs(a) >= math.pi / 2):
         raise ValueError("angles must be finite with -pi/2 < angle < pi/2 (rad)")
     atol = _check_atol(atol)
+    workers = _check_workers(workers)
     Plate(0.0, gap)  # validates gap
     L = whisker.length
     n = a.size
@@ -608,6 +624,7 @@ def press_batch(
         reg, bl, tip = sol["regime"], sol["b"] * L, sol["tip_angle"]
     else:
         tip[:] = float(_rest(whisker)[3][-1])  # before first contact: the rest tip angle
+        jobs = []
         for ang in np.unique(a):
             idx = np.nonzero(a == ang)[0]
             st = _start(whisker, Plate(float(ang), gap), atol)
@@ -615,8 +632,11 @@ def press_batch(
             _validate_deltas(dn, st.reach, L, float(ang))
             order = np.argsort(dn, kind="stable")
             act = order[dn[order] >= st.delta0]
-            sw = _sweep(whisker, st, dn[act], atol)
-            sel = idx[act]
+            jobs.append((st, idx[act], dn[act]))
+        # the compiled sweep releases the GIL: one angle per thread
+        with ThreadPoolExecutor(max(min(workers, len(jobs)), 1)) as pool:
+            sweeps = list(pool.map(lambda job: _sweep(whisker, job[0], job[2], atol), jobs))
+        for (st, sel, _), sw in zip(jobs, sweeps, strict=True):
             m0, P, flat = elastica.forces_batch(sw.z, sw.n_int, sw.has_tip, sw.seg, sw.regime)
             mom[sel] = m0
             bl[sel] = flat * L
