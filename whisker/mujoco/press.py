@@ -26,12 +26,14 @@ the lift-off point is found between vertices rather than snapped to one.
 
 from __future__ import annotations
 
+import copy
 import math
 
 import mujoco
 import numpy as np
 
 from ..equilibrium import Contact, Equilibrium
+from ..surfaces import Plate
 from ._geometry import plate_frame
 from .build import check_backend, compile_xml, design, plate_pose, scene_xml
 from .readout import RodHandles
@@ -43,6 +45,14 @@ from .readout import RodHandles
 #: alternated between two offsets 9e-8 L apart for hundreds of steps on the cable, and the
 #: wrench figures are the same to 1e-6 either way, see docs/mujoco.md.)
 _PEN_TOL = 1e-8
+
+#: Outer corrections start before the rod has settled: the first once every |qvel| < ``_FIRST_TOL``
+#: (natural units), each next once every |qvel| < ``_TOL_GAIN`` (per time unit) times the last offset
+#: change, down to ``vel_tol``; settled means |qvel| < ``vel_tol`` with a correction below ``pen_tol``
+#: (rat C2, N = 40, four presses: 234-370 steps -> 121-213, the same figures; each correction had
+#: disturbed a fully settled rod, which then settled again from max |qvel| ~ 20 x the change).
+_FIRST_TOL = 1e-3
+_TOL_GAIN = 1.0
 
 
 def default_grading(whisker, backend: str | None = None) -> float:
@@ -61,6 +71,42 @@ def default_grading(whisker, backend: str | None = None) -> float:
 
     b = check_backend(backend)
     return 3.0 if (b == "flex" and whisker.is_straight and whisker.is_uniform) else 1.0
+
+
+#: Compiled press models kept for reuse, keyed by the live whisker object and the design options.
+_MODELS: dict = {}
+_MODELS_MAX = 16
+
+
+def _compiled(whisker, segments: int, **design_kw):
+    """``(design, compiled model, handles)`` of the press scene of ``whisker``, built once per options.
+
+    The press scene does not depend on the plate (it is a mocap body placed by the driver), so a
+    whisker pressed many times is compiled once: building the rat C2 model takes 0.06-0.08 s at
+    N = 40, copying the compiled model 0.5 ms.  The cache holds at most ``_MODELS_MAX`` entries,
+    each keyed by ``id(whisker)`` and checked against the object itself (a recycled id misses);
+    options that cannot be hashed are not cached.
+    """
+    try:
+        key = (id(whisker), int(segments), tuple(sorted(design_kw.items())))
+        hash(key)
+    except TypeError:
+        key = None
+    hit = _MODELS.get(key) if key is not None else None
+    if hit is not None and hit[0] is whisker:
+        return hit[1]
+    ds = design(whisker, segments, **design_kw)
+    # any plate: the driver places the mocap plate before the first step
+    model = compile_xml(scene_xml(ds, Plate(0.0), gravity=(0.0, 0.0, 0.0), visual=False), ds)
+    if ds.backend == "cable":
+        # dense Jacobians: 0.56 ms per step instead of 0.82 ms (auto picks sparse at nv = 120)
+        model.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+    value = (ds, model, RodHandles(model, ds.name, ds.name + "_base", ds.backend))
+    if key is not None:
+        if len(_MODELS) >= _MODELS_MAX:
+            _MODELS.clear()
+        _MODELS[key] = (whisker, value)
+    return value
 
 
 class PressTwin:
@@ -130,7 +176,7 @@ class PressTwin:
             # flex: contact shells carrying the rest arcs (whisker.mujoco._shell; planar rods only)
             design_kw.setdefault("contact_geom", "vertex")
             design_kw.setdefault("arc_points", 4)
-        self.ds = design(
+        self.ds, template, self.handles = _compiled(
             whisker,
             segments,
             backend=backend,
@@ -158,13 +204,10 @@ class PressTwin:
         if int(max_steps) < 1:
             raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
         self.max_steps = int(max_steps)
-        xml = scene_xml(self.ds, plate, gravity=(0.0, 0.0, 0.0), visual=False)
-        self.model = compile_xml(xml, self.ds)
-        if self.backend == "cable":
-            # dense Jacobians: 0.56 ms per step instead of 0.82 ms (auto picks sparse at nv = 120)
-            self.model.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+        # a private copy of the cached compiled model: a press changes the edge lengths (flex) and the
+        # contact damping (cable) of its own model only
+        self.model = copy.copy(template)
         self.data = mujoco.MjData(self.model)
-        self.handles = RodHandles(self.model, self.ds.name, self.ds.name + "_base", self.backend)
         self.plate_geom = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, "plate")
         self.plate_mocap = int(self.model.body_mocapid[self.model.geom_bodyid[self.plate_geom]])
         L = whisker.length
@@ -230,6 +273,7 @@ class PressTwin:
                 return False, msg, self.nsteps - n0
         self.delta = target
         self._set_contact_damping(0)
+        tol = max(self.vel_tol, _FIRST_TOL)  # velocity at which the next outer correction is made
         for i in range(self.max_steps):
             if self.switch_steps and i > 0 and i % self.switch_steps == 0:
                 # not settled yet: a limit cycle of nearly unloaded contacts (the flat part of a line
@@ -239,16 +283,21 @@ class PressTwin:
             if not np.all(np.isfinite(self.data.qpos)):
                 return False, "the simulation diverged (non-finite state) while settling", self.nsteps - n0
             v = float(np.max(np.abs(self.data.qvel))) if self.model.nv else 0.0
-            if v >= self.vel_tol:
+            if v >= tol:
                 continue
-            # settled at this plate position: correct the soft-contact penetration and (flex) the
-            # give of the soft edge constraints (outer iteration)
+            # (nearly) settled at this plate position: correct the soft-contact penetration and (flex)
+            # the give of the soft edge constraints (outer iteration)
             new_off = self._corrected_offset()
             stretched = self._correct_edges()
-            if abs(new_off - self.offset) < self.pen_tol and not stretched:
-                return True, "settled", self.nsteps - n0
+            change = abs(new_off - self.offset)
+            if change < self.pen_tol and not stretched:
+                if tol <= self.vel_tol:
+                    return True, "settled", self.nsteps - n0
+                tol = self.vel_tol  # converged at the loose tolerance: settle fully, then check again
+                continue
             self.offset = new_off
             self._place(self.delta * self._L)
+            tol = max(self.vel_tol, min(tol, _TOL_GAIN * change))
         v = float(np.max(np.abs(self.data.qvel)))
         return (
             False,
