@@ -121,8 +121,24 @@ def test_mesh_and_contact_options_validated():
             design(rat, 20, taper_mesh=bad)
     with pytest.raises(ValueError, match="taper_mesh and grading"):
         design(rat, 20, taper_mesh=0.3, grading=2.0)
+    for bad in (0.0, 1.5, math.nan):
+        with pytest.raises(ValueError, match="base_mesh"):
+            design(rat, 20, base_mesh=bad)
+    with pytest.raises(ValueError, match="base_mesh and grading"):
+        design(rat, 20, taper_mesh=0.0, base_mesh=0.5, grading=2.0)
     with pytest.raises(ValueError, match="planar=True"):
         design(rat, 20, backend="flex", contact_geom="vertex", planar=False)
     for bad in (0.0, -1e-8, math.inf):
         with pytest.raises(ValueError, match="pen_tol"):
             PressTwin(Whisker(0.05, EI=1e-7), Plate(0.3), 10, pen_tol=bad)
+
+
+def test_tapered_mesh_is_refined_at_base_and_tip():
+    """Rat C2 default mesh: first segment 0.56 and tip 0.29 mean lengths, growing over the first 0.25 L."""
+    g = design(rat_whisker("C2"), 40).geometry
+    rel = g.lengths / g.h
+    assert rel[0] == pytest.approx(0.4 * np.max(rel), rel=0.05)
+    assert np.all(np.diff(rel[g.s[1:] < 0.25 * g.s[-1]]) > 0)
+    assert rel[-1] < 0.35 and np.sum(g.lengths) == pytest.approx(g.s[-1])
+    flat = design(rat_whisker("C2"), 40, taper_mesh=0.0).geometry  # an explicit mesh: no base refinement
+    assert np.allclose(flat.lengths, flat.h)

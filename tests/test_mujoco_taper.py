@@ -57,14 +57,41 @@ def test_rat_c2_error_at_80_segments():
 
 
 def test_contact_shells_put_the_contact_on_the_rest_arc():
-    """With the shells off (flex edges collide) the contact snaps to the polygon: >1 % at this press.
+    """With the shells off (flex edges collide) the contact snaps to the polygon: >0.5 % at this press.
 
-    On the uniform mesh, where it was measured (the default tip-refined mesh, ``taper_mesh``, also
-    shortens the segments near this contact, at 0.82 L: 0.18 % with shells, 0.33 % without).
+    On the uniform mesh, where it was measured: 0.22 % with the shells (16 spheres per segment),
+    0.68 % without.
     """
     with_shells, _ = _err(0.5, 0.1, 40, taper_mesh=0.0)
     edges, _ = _err(0.5, 0.1, 40, contact_geom="capsule", arc_points=1, taper_mesh=0.0)
-    assert with_shells < 3e-3 and with_shells < 0.3 * edges, (with_shells, edges)
+    assert with_shells < 3e-3 and with_shells < 0.4 * edges, (with_shells, edges)
+
+
+@pytest.mark.parametrize("frac", [0.08, 0.13, 0.15, 0.16])
+def test_rat_c2_contacts_near_the_base_within_1_percent(frac):
+    """alpha 1: the contact moves toward the base as delta grows (0.25 / 0.15 / 0.11 / 0.09 L here).
+
+    Before the base-refined mesh and the 16 spheres per shell: 0.61 / 1.12 / 1.12 / 2.99 %.
+    """
+    ref = _ref(1.0, frac)
+    eq = press(W, Plate(1.0), frac * W.length, segments=40)
+    assert ref.success and eq.success, eq.message
+    assert eq.contact == ref.contact == "body"
+    e = compare(eq, ref)
+    assert max(e["fx"], e["fy"], e["moment"]) <= 1e-2, e
+
+
+def test_press_model_is_reused_and_starts_from_rest():
+    """A press from rest copies the cached compiled model: earlier presses leave no trace in it."""
+    first = press(W, Plate(1.0), 0.1 * W.length, segments=40)
+    other = PressTwin(W, Plate(0.5), 40)
+    other.press(0.3 * W.length)  # changes its own model's edge lengths
+    again = PressTwin(W, Plate(1.0), 40)
+    assert again.model is not other.model
+    eq = again.press(0.1 * W.length)
+    assert eq.success and first.success
+    assert np.array_equal(eq.base_force, first.base_force) and eq.base_moment == first.base_moment
+    assert np.array_equal(eq.x, first.x) and np.array_equal(eq.y, first.y)
 
 
 def test_rest_curvature_sign_is_held():

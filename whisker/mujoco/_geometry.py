@@ -137,20 +137,27 @@ def segment_lengths(length: float, segments: int, grading: float = 1.0) -> np.nd
 
 
 _TAPER_KNEE = 0.8  # fraction of the length beyond which the tip-refined mesh shortens its segments
+_BASE_RAMP = 0.25  # fraction of the length over which the base-refined mesh grows to full length
 
 
-def taper_lengths(whisker, segments: int, exponent: float) -> np.ndarray:
-    """Segment lengths (m) refined toward a thin tip: ``h(s) ~ min(1, EI(s) / EI(knee L)) ** exponent``
-    with ``knee = 0.8``.
+def taper_lengths(whisker, segments: int, exponent: float, base: float = 1.0) -> np.ndarray:
+    """Segment lengths (m) refined toward a thin tip and, with ``base < 1``, toward the base.
 
-    The vertices equidistribute ``int ds / h(s)``: uniform up to ``knee L``, shorter beyond, where
-    ``EI`` falls below ``EI(knee L)``.  Why: the contact shells are rigid, so the bending inside a
-    segment is missing; near a thin tip this matters (rat C2: ``EI(L) / EI(0.8 L) = 1.3e-3``).  On a
-    uniform mesh the tip tangent turned 6.9 % too little per unit tip force at N = 40 (linear
-    theory), which delays the tip -> body transition (alpha 0.5: delta 0.0207 L instead of 0.0193 L)
-    and gave 1.2-2.5 % force errors just past it.  The base is left alone (only 1.22 mean lengths
-    with the defaults on rat C2, tip segment 0.26): a coarser base made the contacts near the base
-    (alpha 1) worse.
+    Segment length ``h(s) ~ min(1, EI(s) / EI(knee L)) ** exponent * (base + (1 - base) *
+    min(1, s / (ramp L)))`` with ``knee = 0.8`` and ``ramp = 0.25``: the vertices equidistribute
+    ``int ds / h(s)``.
+
+    Tip (``exponent``): the contact shells are rigid, so the bending inside a segment is missing;
+    near a thin tip this matters (rat C2: ``EI(L) / EI(0.8 L) = 1.3e-3``).  On a uniform mesh the tip
+    tangent turned 6.9 % too little per unit tip force at N = 40 (linear theory), which delays the
+    tip -> body transition (alpha 0.5: delta 0.0207 L instead of 0.0193 L) and gave 1.2-2.5 % force
+    errors just past it.
+
+    Base (``base``, the first segment over the mid-rod ones): the force of a body contact at
+    ``s_c`` goes as ``s_c^-3`` and its discretisation error as ``(h / s_c)^2``.  With the tip
+    refinement alone the base segments were 1.22 mean lengths (rat C2, N = 40) and the contacts
+    near the base (alpha 1, delta 0.14-0.17 L, s_c 0.13-0.07 L) were 1.6-3.8 % off; ``base = 0.4``
+    (rat C2: first segment 0.56 mean lengths, mid-rod 1.38, tip 0.30) makes them 0.4-0.84 %.
     """
     N = check_segments(segments)
     e, k = float(exponent), _TAPER_KNEE
@@ -158,10 +165,14 @@ def taper_lengths(whisker, segments: int, exponent: float) -> np.ndarray:
         raise ValueError(
             f"taper_mesh (the exponent of the tip-refined mesh) must be in [0, 1], got {exponent!r}"
         )
+    b = float(base)
+    if not (math.isfinite(b) and 0.05 <= b <= 1.0):
+        raise ValueError(f"base_mesh (first / mid-rod segment length) must be in [0.05, 1], got {base!r}")
     L = whisker.length
     s = np.linspace(0.0, L, _FINE + 1)
     EI = np.asarray(whisker.EI(s), dtype=float)
     f = np.minimum(EI / float(np.interp(k * L, s, EI)), 1.0) ** e
+    f = f * (b + (1.0 - b) * np.minimum(1.0, s / (_BASE_RAMP * L)))
     cum = np.r_[0.0, np.cumsum(0.5 * (1.0 / f[1:] + 1.0 / f[:-1]) * np.diff(s))]
     sv = np.interp(np.linspace(0.0, cum[-1], N + 1), cum, s)
     sv[0], sv[-1] = 0.0, L
@@ -175,6 +186,7 @@ def discretize(
     clamp_correction: float = 0.0,
     taper_weighting: bool = False,
     taper_mesh: float = 0.0,
+    base_mesh: float = 1.0,
 ) -> RodGeometry:
     """Discretise ``whisker`` into ``segments`` edges (graded by ``grading``); see the module docstring.
 
@@ -191,14 +203,16 @@ def discretize(
     theory (rat C2, tip contact, N = 40): chain compliance +1.09 % -> -0.07 %.  Identical to the cell
     rule for a uniform EI on a uniform mesh.
 
-    ``taper_mesh``: exponent of :func:`taper_lengths` (0: ``grading`` sets the mesh).
+    ``taper_mesh``, ``base_mesh``: tip exponent and base ratio of :func:`taper_lengths` (``taper_mesh``
+    0 and ``base_mesh`` 1: ``grading`` sets the mesh).
     """
     N = check_segments(segments)
     L = whisker.length
-    if taper_mesh:
+    if taper_mesh or base_mesh != 1.0:
         if abs(check_grading(grading) - 1.0) > 1e-12:
-            raise ValueError("taper_mesh and grading != 1 cannot be combined")
-        lens = taper_lengths(whisker, N, taper_mesh)
+            which = "taper_mesh" if taper_mesh else "base_mesh"
+            raise ValueError(f"{which} and grading != 1 cannot be combined")
+        lens = taper_lengths(whisker, N, taper_mesh, base_mesh)
     else:
         lens = segment_lengths(L, N, grading)
     h = L / N

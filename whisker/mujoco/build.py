@@ -49,6 +49,10 @@ CLAMP_CORRECTION = 0.125
 #: ~ (EI(s) / EI(0.8 L)) ** 0.3; see :func:`~whisker.mujoco._geometry.taper_lengths`).
 TAPER_MESH = 0.3
 
+#: Default first / mid-rod segment length ratio of the base-refined mesh of tapered whiskers (see
+#: :func:`~whisker.mujoco._geometry.taper_lengths`).
+BASE_MESH = 0.4
+
 #: Smallest vertex mass of a natural-unit flex rod of a tapered whisker (see :func:`design`).
 MASS_FLOOR = 0.01
 
@@ -169,6 +173,7 @@ def design(
     mass_floor: float | None = None,
     taper_weighting: bool | None = None,
     taper_mesh: float | None = None,
+    base_mesh: float | None = None,
 ) -> RodDesign:
     """Choose the numerical parameters of the MuJoCo rod for ``whisker``.
 
@@ -230,6 +235,13 @@ def design(
         backend, else 0 (``grading`` sets the mesh).  Not on the cable: there
         (rat C2, N = 40) alpha 0.5, delta 0.02 L and alpha 0, delta 0.2 L did
         not settle in 20000 steps with it.
+    base_mesh : float, optional
+        First / mid-rod segment length of the same mesh, in [0.05, 1]
+        (:func:`~whisker.mujoco._geometry.taper_lengths`; ramp over the
+        first 0.25 L); default :data:`BASE_MESH` where ``taper_mesh``
+        defaults to :data:`TAPER_MESH`, else 1.  It resolves body contacts
+        near the base (rat C2, N = 40, alpha 1, delta 0.14-0.17 L: 1.6-3.8 %
+        -> 0.4-0.84 %).
     """
     backend = check_backend(backend)
     N = check_segments(segments)
@@ -237,10 +249,12 @@ def design(
         raise ValueError(f"name must be an identifier-like string, got {name!r}")
     cc = default_clamp_correction(whisker) if clamp_correction is None else clamp_correction
     tw = (not whisker.is_uniform) if taper_weighting is None else bool(taper_weighting)
+    tip_base = backend == "flex" and not whisker.is_uniform and abs(float(grading) - 1.0) < 1e-12
+    if base_mesh is None:
+        base_mesh = BASE_MESH if (tip_base and taper_mesh is None) else 1.0
     if taper_mesh is None:
-        uniform_mesh = abs(float(grading) - 1.0) < 1e-12
-        taper_mesh = TAPER_MESH if (backend == "flex" and not whisker.is_uniform and uniform_mesh) else 0.0
-    geo = discretize(whisker, N, grading, cc, tw, float(taper_mesh))
+        taper_mesh = TAPER_MESH if tip_base else 0.0
+    geo = discretize(whisker, N, grading, cc, tw, float(taper_mesh), float(base_mesh))
     L = whisker.length
     r = L / 100.0 if contact_radius is None else float(contact_radius)
     if not math.isfinite(r) or not (0.0 < r <= 0.2 * L):

@@ -55,6 +55,17 @@ _FIRST_TOL = 1e-3
 _TOL_GAIN = 1.0
 
 
+#: Contact spheres per segment on the flex contact shells (curved whiskers).  A flat plate touches
+#: the sphere nearest to the rest arc's tangent point, up to half a spacing off; rat C2, N = 40,
+#: alpha 1, delta 0.08 / 0.10 / 0.13 L: 0.61 / 0.57 / 1.12 % with 4, 0.11 / 0.23 / 0.78 % with 8,
+#: 0.05 / 0.07 / 0.50 % with 16, at 0.70 / 0.71 / 0.72 ms per step.
+SHELL_ARC_POINTS = 16
+
+#: Rayleigh damping (natural time units) of the flex press on curved whiskers: 0.1 / 0.2 / 0.5 / 1.0
+#: took 347 / 322 / 288 / 524 steps at alpha 1, delta 0.1 L (rat C2, N = 40), the same figures.
+SHELL_DAMPING = 0.5
+
+
 def default_grading(whisker, backend: str | None = None) -> float:
     """Default mesh grading of the press driver (tip / base segment length).
 
@@ -129,6 +140,10 @@ class PressTwin:
         Settling tolerance on every velocity, natural units.
     max_steps : int, default 20000
         Steps allowed for settling before giving up (``success=False``).
+    timestep, damping : float, optional
+        Model time step and Rayleigh damping, natural time units (see
+        :func:`~whisker.mujoco.build.design`); the damping defaults to
+        :data:`SHELL_DAMPING` on curved whiskers (flex backend).
     grading : float, optional
         Ratio of the last (tip) to the first (base) segment length; see
         :func:`default_grading` for the default.
@@ -175,7 +190,9 @@ class PressTwin:
         elif not whisker.is_straight and design_kw.get("planar", True):
             # flex: contact shells carrying the rest arcs (whisker.mujoco._shell; planar rods only)
             design_kw.setdefault("contact_geom", "vertex")
-            design_kw.setdefault("arc_points", 4)
+            design_kw.setdefault("arc_points", SHELL_ARC_POINTS)
+            if damping is None:
+                damping = SHELL_DAMPING
         self.ds, template, self.handles = _compiled(
             whisker,
             segments,
