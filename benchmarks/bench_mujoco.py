@@ -2,7 +2,9 @@
 
 * one equilibrium of the straight uniform whisker, pressed from rest (target <= 0.2 s),
 * a 30-point loading path to line contact (target <= 5 s),
-* the rat C2 whisker at the four presses of issue 4: error against ``whisker.press`` and time,
+* the rat C2 whisker at the four presses of issue 4: error against ``whisker.press`` and time per press
+  (first press of the whisker, which compiles its model, and the median of two more, which reuse it),
+* the rat C2 whisker at alpha 1, delta 0.05-0.19 L (contact from 0.31 L down to 0.02 L from the base),
 * the rat C2 whisker at small presses (alpha 0.5, delta 0.01-0.1 L: contact near the thin tip), N = 20 / 40,
 * the straight whisker at N = 80 (cost of ``whisker validate --segments ...,80``).
 
@@ -26,6 +28,7 @@ from whisker.whisker import Whisker
 
 RAT_POINTS = [(0.5, 0.1), (0.5, 0.3), (1.0, 0.1), (0.0, 0.2)]
 SMALL_DELTAS = [0.01, 0.02, 0.05, 0.1]  # alpha 0.5: tip contact, body contact from 0.0193 L
+SCAN_DELTAS = [round(0.05 + 0.01 * k, 2) for k in range(15)]  # alpha 1: the contact moves to the base
 
 
 def _single(w, segments):
@@ -60,15 +63,30 @@ def main() -> None:
     c2 = rat_whisker("C2")
     for a, f in RAT_POINTS:
         ref = whisker.press(c2, Plate(a), f * c2.length)
-        t = time.perf_counter()
-        eq = press(c2, Plate(a), f * c2.length, segments=40)
-        el = time.perf_counter() - t
+        times = []
+        for _ in range(3):  # the first press of a whisker compiles its model, the others copy it
+            t = time.perf_counter()
+            eq = press(c2, Plate(a), f * c2.length, segments=40)
+            times.append(time.perf_counter() - t)
         e = compare(eq, ref)
         print(
-            f"rat C2, alpha {a}, delta {f} L, N=40, from rest: {el:.2f} s, max error "
+            f"rat C2, alpha {a}, delta {f} L, N=40, from rest: {np.median(times[1:]):.3f} s "
+            f"(model cached; first {times[0]:.3f} s), {eq.message.split()[2]} steps, max error "
             f"{100 * max(e['fx'], e['fy'], e['moment']):.3f} % (Fx {100 * e['fx']:.3f}, "
             f"Fy {100 * e['fy']:.3f}, M {100 * e['moment']:.3f}), settled {eq.success}"
         )
+    errs = []
+    for f in SCAN_DELTAS:
+        ref = whisker.press(c2, Plate(1.0), f * c2.length)
+        eq = press(c2, Plate(1.0), f * c2.length, segments=40)
+        e = compare(eq, ref)
+        errs.append(100 * max(e["fx"], e["fy"], e["moment"]) if eq.success else math.inf)
+    inner = [x for f, x in zip(SCAN_DELTAS, errs, strict=True) if f <= 0.16 + 1e-9]
+    print(
+        f"rat C2, alpha 1, delta {SCAN_DELTAS[0]:.2f}..{SCAN_DELTAS[-1]:.2f} L (step 0.01; the plate reaches "
+        f"the base at 0.197 L), N=40: max error % " + " / ".join(f"{x:.2f}" for x in errs) + f"; worst up to "
+        f"0.16 L {max(inner):.2f} %"
+    )
     for n in (20, 40):
         errs = []
         for f in SMALL_DELTAS:
