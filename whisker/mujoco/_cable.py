@@ -28,6 +28,11 @@ derives every formula.  In short:
   these values every joint is a critically damped oscillator with
   ``omega dt = 0.2``).  Contacts: ``solref = (2 dt, 1)``,
   ``solimp = 0.9999 0.9999 0.001``, ``condim = 1``.
+* The press driver switches its model to semi-implicit Euler with explicit
+  joint damping (:func:`use_explicit_damping`): MuJoCo sizes contact forces
+  with the mass matrix ``M`` but an implicit integrator moves the rod with
+  ``M + dt D``, so a contact's push is mis-sized, and on flat line contacts
+  and light touches of the thin tip the rod bounced off the plate for good.
 """
 
 from __future__ import annotations
@@ -85,6 +90,29 @@ def stiffness_radii(ds) -> np.ndarray:
     k = joint_stiffness(ds)
     lb = cable_lengths(ds)[:-1]  # rest distance between body b and b - 1: the previous body's length
     return (4.0 * k * lb / (math.pi * ds.young)) ** 0.25
+
+
+def use_explicit_damping(model: mujoco.MjModel) -> None:
+    """Integrate ``model`` with semi-implicit Euler and explicit joint damping (in place; press driver).
+
+    MuJoCo's constraint solver finds the contact forces that give each
+    contact its reference acceleration ``-b v - k r`` under the mass matrix
+    ``M``; ``implicitfast`` then moves the rod with ``M + dt D`` instead
+    (damping ``D``; here ``dt c / a = DAMPING_FACTOR / ARMATURE_FACTOR =
+    0.4`` of the armature), so the realised contact response differs from
+    the one solved for.  On the cable that made whole-rod bounces: the flat,
+    unloaded part of a line contact (straight whisker, N = 80) and the thin
+    tip of rat C2 (delta = 0.05 L) left the plate for a step, fell back by
+    up to 6e-3 L and never settled.  With ``integrator="Euler"`` and
+    ``eulerdamp`` disabled the solver and the integrator see the same
+    dynamics.  Each joint then is the map ``v' = (1 - y) v - (x / dt) q``,
+    ``q' = q + dt v'`` with ``x = k dt^2 / a = 1 / ARMATURE_FACTOR`` and
+    ``y = c dt / a``: characteristic ``l^2 - (2 - x - y) l + (1 - y) = 0``,
+    stable for ``0 < y < 2`` and ``x + 2 y < 4``; here (``x = 0.04``,
+    ``y = 0.4``) the roots are 0.872 and 0.688 per step (implicitfast: 0.85).
+    """
+    model.opt.integrator = mujoco.mjtIntegrator.mjINT_EULER
+    model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_EULERDAMP)
 
 
 def cable_xml(ds, *, base_pos=(0.0, 0.0, 0.0), standalone_options: bool = True) -> str:

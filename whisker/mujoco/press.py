@@ -32,8 +32,9 @@ import mujoco
 import numpy as np
 
 from ..equilibrium import Contact, Equilibrium
+from ._cable import use_explicit_damping
 from ._geometry import plate_frame
-from .build import check_backend, compile_xml, design, plate_pose, scene_xml
+from .build import TAPER_MESH, check_backend, compile_xml, design, plate_pose, scene_xml
 from .readout import RodHandles
 
 #: Default convergence tolerance of the penetration correction (natural units, L).  An error e in the
@@ -126,6 +127,8 @@ class PressTwin:
         if check_backend(backend) == "cable":
             design_kw.setdefault("contact_geom", "vertex")
             design_kw.setdefault("arc_points", 1 if whisker.is_straight else 4)
+            # tip-refined mesh on tapered whiskers, as on the flex (settles with explicit damping, below)
+            design_kw.setdefault("taper_mesh", 0.0 if whisker.is_uniform else TAPER_MESH)
         elif not whisker.is_straight and design_kw.get("planar", True):
             # flex: contact shells carrying the rest arcs (whisker.mujoco._shell; planar rods only)
             design_kw.setdefault("contact_geom", "vertex")
@@ -163,6 +166,7 @@ class PressTwin:
         if self.backend == "cable":
             # dense Jacobians: 0.56 ms per step instead of 0.82 ms (auto picks sparse at nv = 120)
             self.model.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+            use_explicit_damping(self.model)  # contacts settle (see whisker.mujoco._cable)
         self.data = mujoco.MjData(self.model)
         self.handles = RodHandles(self.model, self.ds.name, self.ds.name + "_base", self.backend)
         self.plate_geom = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, "plate")
