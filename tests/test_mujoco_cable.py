@@ -122,15 +122,61 @@ def test_rat_c2_within_1_percent(angle, frac):
 
 
 def test_rat_c2_arc_points_fix_the_contact_point():
-    """Contact spheres on the rest arc put the body contact where the elastica has it (not at a vertex)."""
+    """Contact spheres on the rest arc put the body contact where the elastica has it (not at a vertex).
+
+    On the uniform mesh, where the elastica's contact point (0.5, 0.1 L) falls mid-segment; on the
+    default tip-refined mesh it falls near a vertex and both give 0.40 %.
+    """
     w = rat_whisker("C2")
     ref = whisker.press(w, Plate(0.5), 0.1 * w.length)
     errs = []
     for k in (1, 4):
-        eq = press(w, Plate(0.5), 0.1 * w.length, segments=40, arc_points=k)
+        eq = press(w, Plate(0.5), 0.1 * w.length, segments=40, arc_points=k, taper_mesh=0.0)
         assert eq.success, eq.message
         errs.append(compare(eq, ref)["max"])
     assert errs[1] < 0.3 * errs[0] and errs[1] < 3e-3, errs
+
+
+@pytest.mark.parametrize("frac", [0.01, 0.02, 0.05, 0.1])
+def test_rat_c2_light_touch_within_1_percent(frac):
+    """alpha 0.5: tip contact up to delta 0.0193 L, then body contact moving in to 0.93 L at 0.05 L.
+
+    Before explicit damping and the tip-refined mesh: 1.21 % at 0.02 L, unsettled at 0.05 L.
+    """
+    w = rat_whisker("C2")
+    ref = whisker.press(w, Plate(0.5), frac * w.length)
+    eq = press(w, Plate(0.5), frac * w.length, segments=40)
+    assert ref.success and eq.success, eq.message
+    err = compare(eq, ref)
+    assert max(err["fx"], err["fy"], err["moment"]) <= 1e-2, err
+
+
+def test_explicit_damping_settles_the_light_touch():
+    """The cause of the unsettled light touch: implicit damping (measured: it bounces off the plate).
+
+    The same twin settles in ~125 steps with explicit damping and not in 3000 under implicitfast.
+    """
+    w = rat_whisker("C2")
+    twin = PressTwin(w, Plate(0.5), 40, max_steps=3000)
+    eq = twin.press(0.05 * w.length)
+    assert eq.success and twin.nsteps < 500, eq.message
+    twin = PressTwin(w, Plate(0.5), 40, max_steps=3000)
+    twin.model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    eq = twin.press(0.05 * w.length)
+    assert not eq.success and "did not settle" in eq.message
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("angle, deltas", [(math.pi / 6, (0.6, 0.65, 0.7)), (math.pi / 3, (0.65, 0.7, 0.75))])
+def test_n80_tip_to_line_switch_settles(angle, deltas):
+    """N = 80, straight whisker: the line contacts just past the tip -> line switch settle (they did not)."""
+    from whisker.mujoco import loading_path
+
+    path = loading_path(W, Plate(angle), np.array(deltas), segments=80, max_steps=5000)
+    assert all(e.success for e in path), [e.message for e in path if not e.success]
+    for d, e in zip(deltas, path, strict=True):
+        ref = press_straight(W, Plate(angle), d)
+        assert compare(e, ref)["max"] <= (2e-3 if ref.contact == "tip" else 1e-2), (d, ref.contact)
 
 
 def test_loading_path_tip_to_line_settles():
