@@ -34,8 +34,9 @@ import numpy as np
 
 from ..equilibrium import Contact, Equilibrium
 from ..surfaces import Plate
+from ._cable import use_explicit_damping
 from ._geometry import plate_frame
-from .build import check_backend, compile_xml, design, plate_pose, scene_xml
+from .build import TAPER_MESH, check_backend, compile_xml, design, plate_pose, scene_xml
 from .readout import RodHandles
 
 #: Default convergence tolerance of the penetration correction (natural units, L).  An error e in the
@@ -112,6 +113,7 @@ def _compiled(whisker, segments: int, **design_kw):
     if ds.backend == "cable":
         # dense Jacobians: 0.56 ms per step instead of 0.82 ms (auto picks sparse at nv = 120)
         model.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+        use_explicit_damping(model)  # contacts settle (see whisker.mujoco._cable)
     value = (ds, model, RodHandles(model, ds.name, ds.name + "_base", ds.backend))
     if key is not None:
         if len(_MODELS) >= _MODELS_MAX:
@@ -187,6 +189,8 @@ class PressTwin:
         if check_backend(backend) == "cable":
             design_kw.setdefault("contact_geom", "vertex")
             design_kw.setdefault("arc_points", 1 if whisker.is_straight else 4)
+            # tip-refined mesh on tapered whiskers, as on the flex (settles with explicit damping, below)
+            design_kw.setdefault("taper_mesh", 0.0 if whisker.is_uniform else TAPER_MESH)
         elif not whisker.is_straight and design_kw.get("planar", True):
             # flex: contact shells carrying the rest arcs (whisker.mujoco._shell; planar rods only)
             design_kw.setdefault("contact_geom", "vertex")
