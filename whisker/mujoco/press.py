@@ -294,7 +294,9 @@ class PressTwin:
                 return False, msg, self.nsteps - n0
         self.delta = target
         self._set_contact_damping(0)
-        tol = max(self.vel_tol, _FIRST_TOL)  # velocity at which the next outer correction is made
+        # velocity at which the next outer correction is made (flex: early, before full settling;
+        # the cable with explicit damping settles its line contacts only if corrected when at rest)
+        tol = max(self.vel_tol, _FIRST_TOL) if self.backend == "flex" else self.vel_tol
         for i in range(self.max_steps):
             if self.switch_steps and i > 0 and i % self.switch_steps == 0:
                 # not settled yet: a limit cycle of nearly unloaded contacts (the flat part of a line
