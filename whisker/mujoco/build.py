@@ -232,9 +232,9 @@ def design(
         Segment lengths ``~ min(1, EI(s) / EI(0.8 L)) ** taper_mesh``
         (:func:`~whisker.mujoco._geometry.taper_lengths`); default
         :data:`TAPER_MESH` for tapered whiskers with ``grading`` 1 on the flex
-        backend, else 0 (``grading`` sets the mesh).  Not on the cable: there
-        (rat C2, N = 40) alpha 0.5, delta 0.02 L and alpha 0, delta 0.2 L did
-        not settle in 20000 steps with it.
+        backend, else 0 (``grading`` sets the mesh).  The cable press driver
+        sets it for tapered whiskers (it settles there with the driver's
+        explicit damping, :func:`~whisker.mujoco._cable.use_explicit_damping`).
     base_mesh : float, optional
         First / mid-rod segment length of the same mesh, in [0.05, 1]
         (:func:`~whisker.mujoco._geometry.taper_lengths`; ramp over the
