@@ -8,7 +8,10 @@ Run: ``python benchmarks/bench_press.py [--full]``
    ``solve_bvp`` is given the regime (tip contact) and started from the
    undeformed whisker, as a user would.
 2. A batch of 2,500 equilibria (50 angles x 50 displacements): straight
-   whisker (closed form) and the tapered curved whisker (continuation).
+   whisker (closed form) and the tapered curved whisker (continuation; one
+   thread and all, at the default atol=1e-10 and at atol=1e-8, with the
+   errors of each against atol=1e-13, and a Python loop of ``press`` as the
+   slow baseline).
 3. Peak memory of a batch of 10**5 equilibria (closed form; ``--full`` also
    runs the tapered curved whisker).
 
@@ -20,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import time
 import tracemalloc
 
@@ -99,20 +103,60 @@ def grid(w, n=50):
     return A[:, None], D
 
 
-def bench_batch(w, label, goal_ms, method="auto"):
+def bench_batch(w, label, goal_ms, method="auto", atol=1e-10, workers=None):
     A, D = grid(w)
-    press_batch(w, A, D, method=method)
+    press_batch(w, A, D, method=method, atol=atol, workers=workers)
     dt = math.inf
     for _ in range(3):
         t0 = time.perf_counter()
-        r = press_batch(w, A, D, method=method)
+        r = press_batch(w, A, D, method=method, atol=atol, workers=workers)
         dt = min(dt, time.perf_counter() - t0)
     per = dt / r.success.size * 1e6
     print(
         f"batch of {r.success.size} ({label}): {dt * 1e3:8.1f} ms ({per:.1f} us/point), "
         f"success {r.success.mean():.3f}   goal <= {goal_ms} ms"
     )
-    return dt
+    return dt, r
+
+
+def batch_error(w, r, ref):
+    """Worst force error relative to |F|, and moment error relative to |F| L (the base moment
+    crosses zero on the grid) and to |M| where |M| >= 1e-3 |F| L."""
+    F = np.hypot(ref.base_force[..., 0], ref.base_force[..., 1])
+    ef = np.max(np.abs(r.base_force - ref.base_force).max(-1) / F)
+    dm = np.abs(r.base_moment - ref.base_moment)
+    em = np.max(dm / (F * w.length))
+    big = np.abs(ref.base_moment) >= 1e-3 * F * w.length
+    return ef, em, np.max(dm[big] / np.abs(ref.base_moment[big]))
+
+
+def bench_batch_tapered(w):
+    """The tapered curved batch: threads, two tolerances, errors against a tight solve, and the
+    slow baseline (a Python loop of single presses over part of the grid)."""
+    A, D = grid(w)
+    ref = press_batch(w, A, D, atol=1e-13)
+    t1, _ = bench_batch(w, f"{w.name}, tapered curved, 1 thread", 50, workers=1)
+    for atol in (1e-10, 1e-8):
+        label = f"{w.name}, tapered curved, atol={atol:g}, {os.cpu_count()} threads"
+        tn, r = bench_batch(w, label, 50, atol=atol)
+        ef, em, emr = batch_error(w, r, ref)
+        print(
+            f"  errors against atol=1e-13: force {ef:.1e} (relative), moment {em:.1e} (of |F| L), "
+            f"{emr:.1e} (of |M| where |M| >= 1e-3 |F| L)"
+        )
+        if atol == 1e-10:
+            print(f"  threads: 1 thread / {os.cpu_count()} threads = {t1 / tn:.2f}x")
+    rows = range(0, A.shape[0], 10)
+    t0 = time.perf_counter()
+    for i in rows:
+        for d in D[i]:
+            press(w, Plate(float(A[i, 0])), float(d))
+    loop = (time.perf_counter() - t0) / (len(rows) * D.shape[1])
+    n = D.size
+    print(
+        f"  Python loop of press() (the slow baseline): {loop * 1e6:.0f} us/point -> "
+        f"{loop * n * 1e3:.0f} ms for the grid, {loop * n / tn:.0f}x the batch at atol=1e-8"
+    )
 
 
 def bench_memory(w, n_angles, n_deltas, label):
@@ -140,7 +184,7 @@ def main():
     bench_single(rat)
     bench_batch(straight, "straight, closed form", 20)
     bench_batch(straight, "straight, numerical continuation", 50, method="numeric")
-    bench_batch(rat, "rat C2, tapered curved", 50)
+    bench_batch_tapered(rat)
     bench_memory(straight, 200, 500, "straight, closed form")
     if args.full:
         bench_memory(rat, 200, 500, "rat C2")

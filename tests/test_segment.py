@@ -149,7 +149,7 @@ def test_segment_jacobian_matches_finite_differences():
 
     def shoot(z, adapt=False):
         assert E.shoot_w(geo, st.ca, st.sa, st.c0, E.RIGID, n_int, has_tip, seg, z, W, adapt, 1e-12, 1.0)
-        return W[4][: nz - 1].copy(), W[5][: nz - 1, :nz].copy()
+        return W[3][: nz - 1].copy(), W[4][: nz - 1, :nz].copy()
 
     for shift in (0.0, 0.01):
         z = sw.z[0].copy()

@@ -197,3 +197,19 @@ def test_quintic_hermite_predictor_is_exact_for_quintics():
     args = [v for xk in x for v in (f(xk), df(xk))]
     for xt in (0.23, 0.3, 0.05):
         assert _hermite5(*x, *args, xt) == pytest.approx(f(xt), abs=1e-13)
+
+
+def test_batch_at_a_looser_tolerance_keeps_1e6_in_the_wrench():
+    """``atol`` sets the integration and the Newton tolerance together (newton_tolerance): at 1e-8
+    the rat C2 grid, through tip, body, multi and segment contact, stays within 1e-6 of a tight
+    solve in force and within 1e-6 |F| L in moment (the moment crosses zero on the grid)."""
+    w = Whisker.rat("C2")
+    angles = np.linspace(-1.2, 1.2, 9)
+    reach = np.array([_start(w, Plate(float(a)), 1e-12).reach for a in angles])
+    deltas = np.linspace(0.01, 0.95, 15)[None, :] * reach[:, None] * w.length
+    ref = press_batch(w, angles[:, None], deltas, atol=1e-13)
+    r = press_batch(w, angles[:, None], deltas, atol=1e-8)
+    assert r.success.all() and np.array_equal(r.regime, ref.regime)
+    F = np.hypot(ref.base_force[..., 0], ref.base_force[..., 1])
+    assert np.max(np.abs(r.base_force - ref.base_force).max(-1) / F) < 1e-6
+    assert np.max(np.abs(r.base_moment - ref.base_moment) / (F * w.length)) < 1e-6

@@ -566,7 +566,7 @@ class KernelProblem:
         self._dgrad = np.zeros(self.nz)
 
     def residual(self, u, adapt=True):
-        K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = self.W
+        K, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = self.W
         z = self._z
         z[:] = 0.0
         z[: self.nz] = u
@@ -625,7 +625,7 @@ class KernelProblem:
     def observe(self, u) -> dict:
         """``t``, ``t_over_tE``, ``d = 1 - x(1)``, ``x1``, ``y1``, ``tip_angle`` (rad) and ``m0`` at ``u``."""
         self.residual(u, True)
-        diag = self.W[8]
+        diag = self.W[7]
         t = self.axial(u)
         return {
             "t": t,

@@ -126,7 +126,7 @@ def _hermite_tab(tab, col, sig):
 
 
 @njit(cache=True, inline="always")
-def _profiles(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, sig):
+def _profiles(q, lnq, uni, kcon, icon, lin, tab, sig):
     """Return ``(1 / rho**4, k0)`` at ``sig``.
 
     ``uni``: constant rigidity; ``lin``: radius linear in ``s`` (a cone),
@@ -194,14 +194,14 @@ def _flat_moment(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, sig):
 
 # ----------------------------------------------------------------------------- integration
 @njit(cache=True, fastmath=_FM, inline="always")
-def _rk_step(PR, PK, h, Y, n, nz, Cm, P, dCm, dP, tx, ty, K, Yt):
+def _rk_step(PR, PK, h, Y, n, nz, Cm, P, dCm, dP, tx, ty, K):
     """One DOP853 step of size ``h``; ``PR``/``PK`` hold ``1/rho**4`` and ``k0`` at the stages.
 
     The right-hand side is ``x' = cos phi``, ``y' = sin phi``,
     ``phi' = k0 + (Cm - P tau . r) / rho**4``, with its linearisation for the sensitivity
     columns.  Each stage computes the base state ``(x, y, phi)`` first: only it feeds the next
     stage (through ``sin``/``cos``), so a stage's sensitivities overlap the next stage's chain
-    (~10 % faster than one loop over all columns).  ``Yt`` is unused."""
+    (~10 % faster than one loop over all columns)."""
     for i in range(_NS):
         y0 = Y[0]
         y1 = Y[1]
@@ -243,15 +243,15 @@ def _root8(x):
     return math.sqrt(math.sqrt(math.sqrt(x)))
 
 
-@njit(cache=True)
-def _stage_profiles(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, s0, h, PR, PK):
+@njit(cache=True, inline="always")
+def _stage_profiles(q, lnq, uni, kcon, icon, lin, tab, s0, h, PR, PK):
     if uni and icon:
         for i in range(_NS):
             PR[i] = 1.0
             PK[i] = kcon
     else:
         for i in range(_NS):
-            PR[i], PK[i] = _profiles(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, s0 + _CN[i] * h)
+            PR[i], PK[i] = _profiles(q, lnq, uni, kcon, icon, lin, tab, s0 + _CN[i] * h)
 
 
 @njit(cache=True)
@@ -286,9 +286,6 @@ def _hermite_min(g0, d0, g1, d1, h):
 
 @njit(cache=True)
 def _integrate(
-    rc,
-    kc,
-    ed,
     q,
     lnq,
     uni,
@@ -311,7 +308,6 @@ def _integrate(
     ny,
     c,
     K,
-    Yt,
     Ys,
     diag,
     free_b,
@@ -341,7 +337,7 @@ def _integrate(
         rec[0, 1] = Y[0]
         rec[0, 2] = Y[1]
         rec[0, 3] = Y[2]
-        ir4, k0 = _profiles(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, sa)
+        ir4, k0 = _profiles(q, lnq, uni, kcon, icon, lin, tab, sa)
         rec[0, 4] = k0 + (Cm - P * (tx * Y[0] + ty * Y[1])) * ir4
         nrec = 1
     if span == 0.0:
@@ -375,15 +371,11 @@ def _integrate(
         if adapt:
             for i in range(n):
                 Ys[i] = Y[i]
-        _stage_profiles(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, s0, hh, PR, PK)
-        _rk_step(PR, PK, hh, Y, n, nz, Cm, P, dCm, dP, tx, ty, K, Yt)
+        _stage_profiles(q, lnq, uni, kcon, icon, lin, tab, s0, hh, PR, PK)
+        _rk_step(PR, PK, hh, Y, n, nz, Cm, P, dCm, dP, tx, ty, K)
         if adapt:
             # DOP853 error estimate on the base state (one extra stage, base only)
-            ir4, k0 = (
-                _profiles(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, s1)
-                if not (uni and icon)
-                else (1.0, kcon)
-            )
+            ir4, k0 = _profiles(q, lnq, uni, kcon, icon, lin, tab, s1) if not (uni and icon) else (1.0, kcon)
             cph = math.cos(Y[2])
             sph = math.sin(Y[2])
             K[_NS, 0] = cph
@@ -438,7 +430,7 @@ def _integrate(
             rec[nrec, 1] = Y[0]
             rec[nrec, 2] = Y[1]
             rec[nrec, 3] = Y[2]
-            ir4, k0 = _profiles(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, s1)
+            ir4, k0 = _profiles(q, lnq, uni, kcon, icon, lin, tab, s1)
             rec[nrec, 4] = k0 + (Cm - P * (tx * Y[0] + ty * Y[1])) * ir4  # curvature, for interpolation
             nrec += 1
         g_prev = g1
@@ -553,7 +545,6 @@ def shoot(
     px,
     py,
     K,
-    Yt,
     Ys,
     Y,
     rec,
@@ -644,9 +635,6 @@ def shoot(
         n_i, ns_i = (9, 2) if first else (n, ns)
         dC_i, dP_i = (dC2, dP2) if first else (dCm, dP)
         ok, nrec = _integrate(
-            rc,
-            kc,
-            ed,
             q,
             lnq,
             uni,
@@ -669,7 +657,6 @@ def shoot(
             ny,
             c,
             K,
-            Yt,
             Ys,
             diag,
             False,
@@ -698,7 +685,7 @@ def shoot(
         sp = math.sin(ph)
         px[i] = x
         py[i] = y
-        ir4, k0 = _profiles(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, si)
+        ir4, k0 = _profiles(q, lnq, uni, kcon, icon, lin, tab, si)
         kap = k0 + (Cm - P * (tx * x + ty * y)) * ir4
         # gap and tangency at contact i (with the direct dependence on s_i)
         R[1 + 2 * i] = nx * x + ny * y - c
@@ -731,9 +718,6 @@ def shoot(
         sprev = si
     if has_tip:
         ok, nrec = _integrate(
-            rc,
-            kc,
-            ed,
             q,
             lnq,
             uni,
@@ -756,7 +740,6 @@ def shoot(
             ny,
             c,
             K,
-            Yt,
             Ys,
             diag,
             False,
@@ -796,9 +779,6 @@ def shoot(
         # free distal span: rest curvature plus the (vanishing) residual moment
         dz0 = np.zeros(0)
         ok, nrec = _integrate(
-            rc,
-            kc,
-            ed,
             q,
             lnq,
             uni,
@@ -821,7 +801,6 @@ def shoot(
             ny,
             c,
             K,
-            Yt,
             Ys,
             diag,
             True,
@@ -890,7 +869,6 @@ def _work():
     n = 3 + 3 * MAXZ
     return (
         np.zeros((_NS + 1, n)),  # K (stages, plus the error-estimate stage)
-        np.zeros(n),  # Yt
         np.zeros(n),  # Ys
         np.zeros(n),  # Y
         np.zeros(MAXZ),  # R
@@ -911,7 +889,7 @@ def shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, W, adapt, atol, hmax,
 
     Without ``sens`` only the residuals and ``diag`` are computed, and the
     Jacobian in ``W`` is left as it was (the pass scribbles on ``A``)."""
-    K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
+    K, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
     Jw = J if sens else A
     ok, _ = shoot(
         geo,
@@ -933,7 +911,6 @@ def shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, W, adapt, atol, hmax,
         px,
         py,
         K,
-        Yt,
         Ys,
         Y,
         rec,
@@ -951,7 +928,7 @@ def newton(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, e, e0, atol, tol, maxi
     of the same regime nearby) are reused.  Returns ``(converged, iterations,
     residual)``; on return ``W`` holds the Jacobian at the final ``z``.
     """
-    b = W[7]
+    b = W[6]
     nz = nz_of(n_int, has_tip, seg, mode)
     res = 1e300
     for it in range(maxit + 1):
@@ -976,7 +953,7 @@ def newton(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, e, e0, atol, tol, maxi
 @njit(cache=True)
 def _residual(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, e, e0, W, adapt, atol, sens=True):
     """Shoot at ``z`` (Jacobian into ``W`` if ``sens``); returns ``(ok, max-norm residual, e . z - e0)``."""
-    R = W[4]
+    R = W[3]
     ok = shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, W, adapt, atol, 1.0, sens)
     if not ok:
         return False, 1e300, 0.0
@@ -996,7 +973,7 @@ def _residual(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, e, e0, W, adapt, at
 def _newton_step(W, nz, e, ex):
     """The Newton update of the bordered system ``[J; e] dz = -[R; ex]`` into ``W``'s ``b``;
     returns ``(ok, sign of the determinant)``."""
-    K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
+    K, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
     nu = nz - 1
     for i in range(nu):
         for j in range(nz):
@@ -1018,7 +995,7 @@ def _correct(geo, ca, sa, c0, n_int, has_tip, seg, z, e, e0, atol, tol, maxit, W
     cross a fold or a bifurcation.  Returns ``(converged, iterations, residual, deviation)``: the
     largest deviation of an iterate (0 after a sign change, unless too large anyway), which sizes
     the retried step."""
-    b = W[7]
+    b = W[6]
     nz = nz_of(n_int, has_tip, seg, RIGID)
     res = 1e300
     dev = 0.0
@@ -1067,7 +1044,7 @@ def tangent(n_int, has_tip, seg, mode, tref, wt, W, tout):
     Solves ``[J; tref] t = e_last`` and scales ``t`` to unit length in the
     norm weighted by ``wt``; returns ``(ok, sign of the determinant)``.
     """
-    K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
+    K, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
     nz = nz_of(n_int, has_tip, seg, mode)
     nu = nz - 1
     for i in range(nu):
@@ -1272,7 +1249,7 @@ def _walk_back(geo, ca, sa, c0, n_int, has_tip, seg, z, il, lamT, atol, tol, max
     the result must be admissible (compressive forces, no penetration, a
     sound segment).  Returns ``(admissible, residual)``; ``W`` then holds the diagnostics.
     """
-    diag = W[8]
+    diag = W[7]
     e = np.zeros(MAXZ)
     e[il] = 1.0
     ps = np.zeros(MAXI + 1)
@@ -1291,7 +1268,7 @@ def _walk_back(geo, ca, sa, c0, n_int, has_tip, seg, z, il, lamT, atol, tol, max
                 break
         if ok:
             m0, ptip, s2, lam = unpack(zout, n_int, has_tip, seg, RIGID, ps, ss)
-            good = diag[D_GMIN] >= -PEN_TOL and (ptip >= 0.0 or not has_tip)
+            good = diag[D_GMIN] >= -(PEN_TOL + tol) and (ptip >= 0.0 or not has_tip)
             for i in range(n_int):
                 good = good and ps[i] >= 0.0
             if seg >= 0:
@@ -1341,7 +1318,7 @@ def sweep(
     events, final status, steps, shooting passes)``.
     """
     W = _work()
-    K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
+    K, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
     rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab = geo
     straight = icon and kcon == 0.0
     outs = (out_z, out_nint, out_tip, out_seg, out_status, out_jumped, out_regime, out_res, out_phi1)
@@ -1479,7 +1456,8 @@ def sweep(
         # intermediate path points need the branch, not every digit: looser tolerances there
         # (events are still located exactly, by the augmented solves below)
         if land:
-            atol_s, tol_s, pen_tol, ev_tol = atol, tol, PEN_TOL, 1e-12
+            # (a contact's gap is zero only to the residual: no penetration beyond that)
+            atol_s, tol_s, pen_tol, ev_tol = atol, tol, PEN_TOL + tol, 1e-12
         else:
             atol_s, tol_s, pen_tol, ev_tol = max(atol, 1e-9), max(tol, 1e-8), 1e-7, 1e-8
         # a result carries no tensile force at all: a negative one, however small, is a loss event
@@ -1694,7 +1672,7 @@ def sweep(
                 e0 = 1.0 if kind == EV_TIP_TO_BODY else 0.0
                 ok, it, resE = newton(geo, ca, sa, c0, RIGID, n2, tip2, seg2, zE, e, e0, atol, tol, maxit, W)
                 if ok and kind == EV_TIP_TO_BODY:
-                    ir4, k1 = _profiles(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, 1.0)
+                    ir4, k1 = _profiles(q, lnq, uni, kcon, icon, lin, tab, 1.0)
                     ph1 = diag[D_PHI1]
                     if (ca * math.sin(ph1) + sa * math.cos(ph1)) * k1 < 0.0:
                         # the tip curls into the plate: a body contact emerges from the tip and
@@ -1812,7 +1790,7 @@ def dense_shape(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, atol, nout):
 
     Also returns the residual there (max-norm) and the diagnostics.
     """
-    K, Yt, Ys, Y, R, J, A, b, diag, px, py, mesh, rec0 = _work()
+    K, Ys, Y, R, J, A, b, diag, px, py, mesh, rec0 = _work()
     rec = np.empty(((MAXI + 2) * MAXST + 2, 5))
     ok, nrec = shoot(
         geo,
@@ -1834,7 +1812,6 @@ def dense_shape(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, atol, nout):
         px,
         py,
         K,
-        Yt,
         Ys,
         Y,
         rec,
@@ -1971,7 +1948,6 @@ def forces_batch(Z, n_int, has_tip, seg, regime):
 def _rest(geo, nout):
     rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab = geo
     K = np.zeros((_NS + 1, 3))
-    Yt = np.zeros(3)
     Ys = np.zeros(3)
     Y = np.zeros(3)
     diag = np.zeros(NDIAG)
@@ -1980,9 +1956,6 @@ def _rest(geo, nout):
     mesh = np.zeros((1, MAXST + 1))
     dz0 = np.zeros(0)
     ok, nrec = _integrate(
-        rc,
-        kc,
-        ed,
         q,
         lnq,
         uni,
@@ -2005,7 +1978,6 @@ def _rest(geo, nout):
         1.0,
         0.0,
         K,
-        Yt,
         Ys,
         diag,
         True,

@@ -24,7 +24,7 @@ from .whisker import Whisker
 
 #: Local error tolerance of the adaptive RK8 integrator (units of ``L`` and rad).
 DEFAULT_ATOL = 1e-10
-_TOL = 1e-11  # Newton residual tolerance (nondimensional)
+_TOL = 1e-11  # Newton residual tolerance (nondimensional), at least; see newton_tolerance
 _EVENT_NAMES = {
     elastica.EV_ADD: "contact added",
     elastica.EV_ADD_TIP: "tip contact added",
@@ -56,6 +56,16 @@ class _Start:
     z0: np.ndarray
     t0: np.ndarray
     use_t0: bool
+
+
+def newton_tolerance(atol: float) -> float:
+    """Residual (nondimensional max-norm) at which the continuation accepts a result.
+
+    A tenth of the integration tolerance, and at least ``_TOL``: a looser
+    ``atol`` asks for fewer digits, and the last Newton pass would only
+    polish the residual below the discretisation error.
+    """
+    return max(_TOL, 0.1 * atol)
 
 
 def residual_tolerance(atol: float) -> float:
@@ -141,7 +151,7 @@ def _euler_load(whisker: Whisker, atol: float) -> float:
 def _first_buckling_load(whisker: Whisker, atol: float) -> float:
     geo = elastica.geo_of(whisker.tables)
     W = elastica._work()
-    J = W[5]
+    J = W[4]
 
     def d_moment(p, hmax):
         # the straight state gives the step control nothing to see: the steps are capped instead,
@@ -279,7 +289,7 @@ def _sweep(whisker: Whisker, st: _Start, d_nd: np.ndarray, atol: float, maxsteps
         st.use_t0,
         d_nd,
         atol,
-        _TOL,
+        newton_tolerance(atol),
         maxsteps,
         1e-4 if st.use_t0 else 0.05,
         out.z,
@@ -643,7 +653,7 @@ def press_batch(
             fx[sel], fy[sel] = -st.ca * P, st.sa * P
             reg[sel] = sw.regime
             tip[sel] = sw.tip_angle
-            good = (sw.status == elastica.OK) & (sw.residual <= 10 * _TOL)
+            good = (sw.status == elastica.OK) & (sw.residual <= 10 * newton_tolerance(atol))
             ok[sel] = good
             status[sel] = sw.status
             jumped[sel] = sw.jumped
