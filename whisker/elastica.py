@@ -29,7 +29,11 @@ state by pseudo-arclength, lands on requested ``delta`` values, and switches
 regime at events (contact added where the free part would penetrate, contact
 lost where its force would turn tensile, tip contact turning into an interior
 contact where the tip turns parallel to the plate), each located by an
-augmented Newton solve.
+augmented Newton solve.  Requested values are reached from a quintic Hermite
+predictor in ``delta`` (the last three points and their tangents); a corrector
+whose quadratic convergence predicts success checks its last iterate without
+sensitivities.  The sweep releases the GIL, so independent sweeps (one per
+plate angle in :func:`whisker.solve.press_batch`) run in parallel threads.
 """
 
 from __future__ import annotations
