@@ -887,7 +887,7 @@ def _work():
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def shoot_w(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, W, adapt, atol, hmax, sens=True):
     """:func:`shoot` on the work arrays ``W`` of :func:`_work` (no shape recorded); returns ``ok``.
 
@@ -954,7 +954,7 @@ def newton(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, e, e0, atol, tol, maxi
     return False, maxit, res
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _residual(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, e, e0, W, adapt, atol, sens=True):
     """Shoot at ``z`` (Jacobian into ``W`` if ``sens``); returns ``(ok, max-norm residual, e . z - e0)``."""
     R = W[3]
@@ -973,7 +973,7 @@ def _residual(geo, ca, sa, c0, mode, n_int, has_tip, seg, z, e, e0, W, adapt, at
     return True, res, ex
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _newton_step(W, nz, e, ex):
     """The Newton update of the bordered system ``[J; e] dz = -[R; ex]`` into ``W``'s ``b``;
     returns ``(ok, sign of the determinant)``."""
