@@ -4,7 +4,8 @@
 * a 30-point loading path to line contact (target <= 5 s),
 * the rat C2 whisker at the four presses of issue 4: error against ``whisker.press`` and time per press
   (first press of the whisker, which compiles its model, and the median of two more, which reuse it),
-* the rat C2 whisker at alpha 1, delta 0.05-0.19 L (contact from 0.31 L down to 0.02 L from the base),
+* the rat C2 whisker at alpha 1, delta 0.05-0.19 L (contact from 0.31 L down to 0.02 L from the base;
+  contact-adaptive remesh and validity flag of the press driver),
 * the rat C2 whisker at small presses (alpha 0.5, delta 0.01-0.1 L: contact near the thin tip), N = 20 / 40,
 * the straight whisker at N = 80 (cost of ``whisker validate --segments ...,80``).
 
@@ -75,17 +76,24 @@ def main() -> None:
             f"{100 * max(e['fx'], e['fy'], e['moment']):.3f} % (Fx {100 * e['fx']:.3f}, "
             f"Fy {100 * e['fy']:.3f}, M {100 * e['moment']:.3f}), settled {eq.success}"
         )
-    errs = []
+    errs, marks, times = [], [], []
     for f in SCAN_DELTAS:
         ref = whisker.press(c2, Plate(1.0), f * c2.length)
+        t = time.perf_counter()
         eq = press(c2, Plate(1.0), f * c2.length, segments=40)
+        times.append(time.perf_counter() - t)
         e = compare(eq, ref)
         errs.append(100 * max(e["fx"], e["fy"], e["moment"]) if eq.success else math.inf)
-    inner = [x for f, x in zip(SCAN_DELTAS, errs, strict=True) if f <= 0.16 + 1e-9]
+        # r: contact-adaptive remesh, !: flagged below the validity limit
+        msg = eq.message
+        marks.append(("r" if "remesh (" in msg else "") + ("!" if "validity limit" in msg else ""))
+    valid = [x for x, m in zip(errs, marks, strict=True) if "!" not in m]
     print(
         f"rat C2, alpha 1, delta {SCAN_DELTAS[0]:.2f}..{SCAN_DELTAS[-1]:.2f} L (step 0.01; the plate reaches "
-        f"the base at 0.197 L), N=40: max error % " + " / ".join(f"{x:.2f}" for x in errs) + f"; worst up to "
-        f"0.16 L {max(inner):.2f} %"
+        f"the base at 0.197 L), N=40: max error % "
+        + " / ".join(f"{x:.2f}{m}" for x, m in zip(errs, marks, strict=True))
+        + f" (r: remeshed, !: flagged below the validity limit); worst unflagged {max(valid):.2f} %; "
+        f"s per press: median {np.median(times):.3f}, max {max(times):.3f}"
     )
     for n in (20, 40):
         errs = []

@@ -142,3 +142,19 @@ def test_tapered_mesh_is_refined_at_base_and_tip():
     assert rel[-1] < 0.35 and np.sum(g.lengths) == pytest.approx(g.s[-1])
     flat = design(rat_whisker("C2"), 40, taper_mesh=0.0).geometry  # an explicit mesh: no base refinement
     assert np.allclose(flat.lengths, flat.h)
+
+
+def test_focus_mesh_is_fine_over_the_span():
+    """Contact-adaptive mesh: ``fine`` equal segments over [0, focus L], the rest of the rod after them."""
+    rat = rat_whisker("C2")
+    g = design(rat, 40, focus_mesh=(0.1, 15)).geometry
+    L = rat.length
+    assert np.allclose(g.lengths[:15], 0.1 * L / 15)
+    assert g.s[15] == pytest.approx(0.1 * L) and np.sum(g.lengths) == pytest.approx(L)
+    assert np.all(g.lengths[15:] > g.lengths[0])  # the other 25 share 0.9 L
+    with pytest.raises(ValueError, match="focus"):
+        design(rat, 40, focus_mesh=(0.6, 15))
+    with pytest.raises(ValueError, match="fine"):
+        design(rat, 40, focus_mesh=(0.1, 39))
+    with pytest.raises(ValueError, match="focus_mesh and grading"):
+        design(rat, 40, focus_mesh=(0.1, 15), grading=2.0)

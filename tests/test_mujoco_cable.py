@@ -131,10 +131,33 @@ def test_rat_c2_arc_points_fix_the_contact_point():
     ref = whisker.press(w, Plate(0.5), 0.1 * w.length)
     errs = []
     for k in (1, 4):
-        eq = press(w, Plate(0.5), 0.1 * w.length, segments=40, arc_points=k, taper_mesh=0.0)
+        eq = press(w, Plate(0.5), 0.1 * w.length, segments=40, arc_points=k, taper_mesh=0.0, base_mesh=1.0)
         assert eq.success, eq.message
         errs.append(compare(eq, ref)["max"])
     assert errs[1] < 0.3 * errs[0] and errs[1] < 3e-3, errs
+
+
+@pytest.mark.parametrize("frac", [0.07, 0.155, 0.18, 0.185])
+def test_rat_c2_contacts_near_the_clamp_within_1_percent(frac):
+    """alpha 1, contact 0.27 / 0.10 / 0.045 / 0.032 L from the clamp.
+
+    Before the base-refined mesh, 16 arc points and the contact-adaptive remesh (below 0.15 L):
+    0.70 / ~1.2 / 1.20 / 1.22 % (tip mesh, 4 arc points); base mesh with 4 arc points: 1.91 % at
+    0.07 L; without the remesh 1.76 / 4.07 % at 0.155 / 0.18 L.
+    """
+    w = rat_whisker("C2")
+    ref = whisker.press(w, Plate(1.0), frac * w.length)
+    eq = press(w, Plate(1.0), frac * w.length, segments=40)
+    assert ref.success and eq.success, eq.message
+    assert eq.contact == ref.contact == "body"
+    assert compare(eq, ref)["max"] <= 1e-2
+
+
+def test_rat_c2_contact_at_the_clamp_is_flagged():
+    """alpha 1, delta 0.19 L: contact 0.019 L from the clamp (52.9 % before the base mesh): flagged."""
+    w = rat_whisker("C2")
+    eq = press(w, Plate(1.0), 0.19 * w.length, segments=40)
+    assert eq.success and "below the validity limit" in eq.message, eq.message
 
 
 @pytest.mark.parametrize("frac", [0.01, 0.02, 0.05, 0.1])

@@ -9,7 +9,7 @@ import whisker  # noqa: E402
 from whisker.compare import compare  # noqa: E402
 from whisker.mujoco import default_backend, press  # noqa: E402
 from whisker.mujoco.build import compile_xml, design, scene_xml  # noqa: E402
-from whisker.mujoco.press import PressTwin  # noqa: E402
+from whisker.mujoco.press import VALID_SC, PressTwin  # noqa: E402
 from whisker.rat import rat_whisker  # noqa: E402
 from whisker.surfaces import Plate  # noqa: E402
 
@@ -79,6 +79,34 @@ def test_rat_c2_contacts_near_the_base_within_1_percent(frac):
     assert eq.contact == ref.contact == "body"
     e = compare(eq, ref)
     assert max(e["fx"], e["fy"], e["moment"]) <= 1e-2, e
+
+
+@pytest.mark.parametrize("frac", [0.165, 0.175, pytest.param(0.18, marks=pytest.mark.slow), 0.185])
+def test_rat_c2_contacts_at_the_clamp_within_1_percent(frac):
+    """alpha 1, contact 0.08 / 0.057 / 0.045 / 0.032 L from the clamp: the contact-adaptive remesh.
+
+    On the base-refined mesh alone: 1.8 / 2.1 / 4.8 / 8.8 %.
+    """
+    err, _ = _err(1.0, frac, 40)
+    assert err <= 1e-2
+
+
+def test_contact_adaptive_remesh_is_what_resolves_the_clamp_contact():
+    """alpha 1, delta 0.185 L (s_c 0.032 L): > 3 % without the remesh, < 1 % with it (its message says so)."""
+    eq = press(W, Plate(1.0), 0.185 * W.length, segments=40)
+    assert eq.success and "contact-adaptive remesh" in eq.message, eq.message
+    coarse, _ = _err(1.0, 0.185, 40, remesh=False)
+    assert compare(eq, _ref(1.0, 0.185))["max"] <= 1e-2 < 0.3 * coarse
+
+
+def test_contact_at_the_clamp_is_flagged():
+    """alpha 1, delta 0.19 L: the contact is 0.019 L from the clamp, below VALID_SC: the message says so."""
+    eq = press(W, Plate(1.0), 0.19 * W.length, segments=40)
+    assert eq.success and eq.contact == "body"
+    assert eq.contacts[0].s < VALID_SC * W.length
+    assert "below the validity limit" in eq.message, eq.message
+    ok = press(W, Plate(1.0), 0.1 * W.length, segments=40)
+    assert "validity" not in ok.message and "remesh" not in ok.message, ok.message
 
 
 def test_press_model_is_reused_and_starts_from_rest():

@@ -179,6 +179,47 @@ def taper_lengths(whisker, segments: int, exponent: float, base: float = 1.0) ->
     return np.diff(sv)
 
 
+def focus_lengths(
+    whisker, segments: int, focus: float, fine: int, exponent: float, base: float = 1.0
+) -> np.ndarray:
+    """Segment lengths (m): ``fine`` equal ones over ``[0, focus L]``, the rest as :func:`taper_lengths`.
+
+    The mesh of a body contact near the clamp (contact-adaptive remesh of the press driver): with the
+    contact at ``s_c``, the moment is ``F (s_c - s)`` over ``[0, s_c]`` and zero beyond, so only the
+    loaded span needs resolving, and its error goes as ``(h / s_c)^2``.  The ``segments - fine``
+    others cover ``[focus L, L]`` with the density of :func:`taper_lengths` (``exponent``, ``base``)
+    restricted to it.
+
+    Parameters
+    ----------
+    whisker : Whisker
+    segments : int
+        ``N``.
+    focus : float
+        End of the fine span, fraction of the length, in (0, 0.5].
+    fine : int
+        Segments in the fine span, ``1 <= fine <= N - 2``.
+    exponent, base : float
+        Tip exponent and base ratio of :func:`taper_lengths` for the rest of the rod.
+    """
+    N = check_segments(segments)
+    fz, m = float(focus), int(fine)
+    if not (math.isfinite(fz) and 0.0 < fz <= 0.5):
+        raise ValueError(f"focus (end of the fine span, fraction of L) must be in (0, 0.5], got {focus!r}")
+    if m != fine or not (1 <= m <= N - 2):
+        raise ValueError(f"fine (segments of the fine span) must be an integer in [1, N - 2], got {fine!r}")
+    L = whisker.length
+    ref = taper_lengths(whisker, 4 * N, exponent, base)  # a fine sample of the density
+    sv = np.r_[0.0, np.cumsum(ref)]
+    sm = 0.5 * (sv[1:] + sv[:-1])
+    s = np.linspace(fz * L, L, _FINE + 1)
+    inv = 1.0 / np.interp(s, sm, ref)
+    cum = np.r_[0.0, np.cumsum(0.5 * (inv[1:] + inv[:-1]) * np.diff(s))]
+    outer = np.interp(np.linspace(0.0, cum[-1], N - m + 1), cum, s)
+    outer[0], outer[-1] = fz * L, L
+    return np.r_[np.full(m, fz * L / m), np.diff(outer)]
+
+
 def discretize(
     whisker,
     segments: int,
@@ -187,6 +228,7 @@ def discretize(
     taper_weighting: bool = False,
     taper_mesh: float = 0.0,
     base_mesh: float = 1.0,
+    focus_mesh: tuple[float, int] | None = None,
 ) -> RodGeometry:
     """Discretise ``whisker`` into ``segments`` edges (graded by ``grading``); see the module docstring.
 
@@ -204,11 +246,17 @@ def discretize(
     rule for a uniform EI on a uniform mesh.
 
     ``taper_mesh``, ``base_mesh``: tip exponent and base ratio of :func:`taper_lengths` (``taper_mesh``
-    0 and ``base_mesh`` 1: ``grading`` sets the mesh).
+    0 and ``base_mesh`` 1: ``grading`` sets the mesh).  ``focus_mesh`` ``(focus, fine)``: ``fine``
+    equal segments over ``[0, focus L]`` (:func:`focus_lengths`), the rest as ``taper_mesh``,
+    ``base_mesh`` say.
     """
     N = check_segments(segments)
     L = whisker.length
-    if taper_mesh or base_mesh != 1.0:
+    if focus_mesh is not None:
+        if abs(check_grading(grading) - 1.0) > 1e-12:
+            raise ValueError("focus_mesh and grading != 1 cannot be combined")
+        lens = focus_lengths(whisker, N, focus_mesh[0], focus_mesh[1], taper_mesh, base_mesh)
+    elif taper_mesh or base_mesh != 1.0:
         if abs(check_grading(grading) - 1.0) > 1e-12:
             which = "taper_mesh" if taper_mesh else "base_mesh"
             raise ValueError(f"{which} and grading != 1 cannot be combined")

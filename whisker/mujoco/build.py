@@ -174,6 +174,7 @@ def design(
     taper_weighting: bool | None = None,
     taper_mesh: float | None = None,
     base_mesh: float | None = None,
+    focus_mesh: tuple[float, int] | None = None,
 ) -> RodDesign:
     """Choose the numerical parameters of the MuJoCo rod for ``whisker``.
 
@@ -242,6 +243,12 @@ def design(
         defaults to :data:`TAPER_MESH`, else 1.  It resolves body contacts
         near the base (rat C2, N = 40, alpha 1, delta 0.14-0.17 L: 1.6-3.8 %
         -> 0.4-0.84 %).
+    focus_mesh : (float, int), optional
+        ``(focus, fine)``: ``fine`` equal segments over ``[0, focus L]``, the
+        others as ``taper_mesh`` / ``base_mesh`` over the rest
+        (:func:`~whisker.mujoco._geometry.focus_lengths`); the press driver's
+        contact-adaptive remesh of body contacts near the clamp
+        (:data:`whisker.mujoco.press.FOCUS_BELOW`).  Needs ``grading`` 1.
     """
     backend = check_backend(backend)
     N = check_segments(segments)
@@ -254,7 +261,7 @@ def design(
         base_mesh = BASE_MESH if (tip_base and taper_mesh is None) else 1.0
     if taper_mesh is None:
         taper_mesh = TAPER_MESH if tip_base else 0.0
-    geo = discretize(whisker, N, grading, cc, tw, float(taper_mesh), float(base_mesh))
+    geo = discretize(whisker, N, grading, cc, tw, float(taper_mesh), float(base_mesh), focus_mesh)
     L = whisker.length
     r = L / 100.0 if contact_radius is None else float(contact_radius)
     if not math.isfinite(r) or not (0.0 < r <= 0.2 * L):

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import copy
 import math
+from dataclasses import replace
 
 import mujoco
 import numpy as np
@@ -36,7 +37,7 @@ from ..equilibrium import Contact, Equilibrium
 from ..surfaces import Plate
 from ._cable import use_explicit_damping
 from ._geometry import plate_frame
-from .build import TAPER_MESH, check_backend, compile_xml, design, plate_pose, scene_xml
+from .build import BASE_MESH, TAPER_MESH, check_backend, compile_xml, design, plate_pose, scene_xml
 from .readout import RodHandles
 
 #: Default convergence tolerance of the penetration correction (natural units, L).  An error e in the
@@ -61,6 +62,32 @@ _TOL_GAIN = 1.0
 #: alpha 1, delta 0.08 / 0.10 / 0.13 L: 0.61 / 0.57 / 1.12 % with 4, 0.11 / 0.23 / 0.78 % with 8,
 #: 0.05 / 0.07 / 0.50 % with 16, at 0.70 / 0.71 / 0.72 ms per step.
 SHELL_ARC_POINTS = 16
+
+#: Contact spheres per segment on the cable press driver's curved whiskers (vertex and rest-arc
+#: points).  With the base-refined mesh the mid-rod segments are 1.35 mean lengths; rat C2, N = 40,
+#: alpha 1, delta 0.05-0.17 L (13 points): max 1.91 % with 4 (0.07 L, s_c 0.27 L), 0.80 % with 16.
+CABLE_ARC_POINTS = 16
+
+#: Contact-adaptive remesh (curved / tapered whiskers, both backends): a settled body contact at
+#: ``VALID_SC * L <= s_c < FOCUS_BELOW[backend] * L`` is pressed again from rest on a mesh with the
+#: fraction ``FOCUS_FINE`` of the segments equal over ``[0, FOCUS_SPAN * s_c]``
+#: (:func:`~whisker.mujoco._geometry.focus_lengths`).  The force of such a contact goes as
+#: ``s_c^-3`` and its discretisation error as ``(h / s_c)^2``; rat C2, N = 40, alpha 1, delta
+#: 0.18 / 0.185 / 0.19 L (s_c 0.045 / 0.032 / 0.019 L), flex: 4.8 / 8.8 / 4.2 % on the
+#: base-refined mesh; span 2 s_c with 10 / 15 / 20 fine segments: 1.32 / 0.72 / -, 1.06 / 0.24 /
+#: 0.03, 0.10 / 1.45 / 1.67 %; span 3 s_c: 2.96 / 1.05 / 0.28 % at 0.185 L.  The trigger per
+#: backend: at delta 0.15 / 0.155 L (s_c 0.112 / 0.102 L) the remesh took the cable from 0.47 /
+#: 1.76 % to 0.27 / 0.34 %, the flex from 0.33 / 0.73 % to 0.81 / 0.82 %.
+FOCUS_BELOW = {"flex": 0.1, "cable": 0.15}
+FOCUS_SPAN = 2.0
+FOCUS_FINE = 0.375
+#: Settling steps allowed to the remeshed press (the others take 180-740 steps on rat C2, N = 40).
+FOCUS_MAX_STEPS = 3000
+
+#: Validity limit of a body contact near the clamp (fraction of the length): below it the press
+#: result says so in its message (rat C2, N = 40, alpha 1: delta 0.19 L, s_c 0.019 L, gave 0.1-2.5 %
+#: with the remesh depending on its span and count, the plate 0.007 L short of the base).
+VALID_SC = 0.025
 
 #: Rayleigh damping (natural time units) of the flex press on curved whiskers: 0.1 / 0.2 / 0.5 / 1.0
 #: took 347 / 322 / 288 / 524 steps at alpha 1, delta 0.1 L (rat C2, N = 40), the same figures.
@@ -158,6 +185,12 @@ class PressTwin:
         contacts (the flat part of a line contact) can fall into.  The static
         equilibrium does not depend on it (the penetration it changes is
         corrected).
+    remesh : bool, default True
+        Contact-adaptive remesh of curved or tapered whiskers: a settled body
+        contact at ``VALID_SC * L <= s_c < FOCUS_BELOW[backend] * L`` is pressed
+        again from rest on a mesh refined over ``[0, FOCUS_SPAN * s_c]``
+        (:meth:`press`); this twin's own state stays on its mesh (loading paths
+        continue from it).
     """
 
     def __init__(
@@ -176,8 +209,23 @@ class PressTwin:
         grading: float | None = None,
         switch_steps: int | None = None,
         pen_tol: float | None = None,
+        remesh: bool = True,
         **design_kw,
     ):
+        self._options = dict(
+            backend=backend,
+            contact_radius=contact_radius,
+            max_increment=max_increment,
+            vel_tol=vel_tol,
+            max_steps=max_steps,
+            timestep=timestep,
+            damping=damping,
+            grading=grading,
+            switch_steps=switch_steps,
+            pen_tol=pen_tol,
+            **design_kw,
+        )
+        self.remesh = bool(remesh) and not (whisker.is_straight and whisker.is_uniform)
         cr = float(contact_radius)
         if not math.isfinite(cr) or not (0 < cr <= 0.2):
             raise ValueError(
@@ -188,9 +236,11 @@ class PressTwin:
             grading = default_grading(whisker, backend)
         if check_backend(backend) == "cable":
             design_kw.setdefault("contact_geom", "vertex")
-            design_kw.setdefault("arc_points", 1 if whisker.is_straight else 4)
-            # tip-refined mesh on tapered whiskers, as on the flex (settles with explicit damping, below)
+            design_kw.setdefault("arc_points", 1 if whisker.is_straight else CABLE_ARC_POINTS)
+            # tip- and base-refined mesh on tapered whiskers, as on the flex (settles with explicit
+            # damping, below)
             design_kw.setdefault("taper_mesh", 0.0 if whisker.is_uniform else TAPER_MESH)
+            design_kw.setdefault("base_mesh", 1.0 if whisker.is_uniform else BASE_MESH)
         elif not whisker.is_straight and design_kw.get("planar", True):
             # flex: contact shells carrying the rest arcs (whisker.mujoco._shell; planar rods only)
             design_kw.setdefault("contact_geom", "vertex")
@@ -401,11 +451,48 @@ class PressTwin:
         limit = L + self.plate.gap / math.cos(self.plate.angle)
         if not math.isfinite(delta) or delta < 0 or delta >= limit:
             raise ValueError(f"delta must be finite with 0 <= delta < {limit:.6g} m, got {delta!r}")
+        n0 = self.nsteps
+        eq = self._settled(delta)
+        sc = _clamp_contact(eq)
+        if self.remesh and VALID_SC * L <= sc < FOCUS_BELOW[self.backend] * L:
+            fine = self._focused(delta, sc, self.nsteps - n0)
+            if fine.success:
+                eq, sc = fine, _clamp_contact(fine)
+            else:
+                eq = replace(eq, message=f"{eq.message}; the contact-adaptive remesh failed: {fine.message}")
+        if sc < VALID_SC * L:
+            eq = replace(
+                eq,
+                message=eq.message + f"; contact at s = {sc / L:.3f} L from the clamp, below the validity "
+                f"limit {VALID_SC} L (errors of several % at N = 40, models/whisker/README.md)",
+            )
+        return eq
+
+    def _settled(self, delta: float) -> Equilibrium:
+        """Settle at ``delta`` (m) on this twin's mesh (no remesh) and read the equilibrium."""
         ok, msg, steps = self.settle_to(delta)
         nw = self._warnings() - self._warn0
         if nw > 0 and ok:
             ok, msg = False, f"MuJoCo raised {nw} warning(s) while settling"
         return self.equilibrium(ok, msg, steps)
+
+    def _focused(self, delta: float, sc: float, steps: int) -> Equilibrium:
+        """``delta`` pressed from rest on the contact-adaptive mesh of a body contact at ``sc`` (m)."""
+        N = self.ds.geometry.segments
+        fine = min(max(1, round(FOCUS_FINE * N)), N - 2)
+        # the span rounded to 2 significant digits: nearby presses share a compiled model
+        span = min(0.5, float(f"{FOCUS_SPAN * sc / self._L:.2g}"))
+        # capped: a contact at the clamp can make the fine rod unstable (rat C2, alpha 1, delta 0.195 L,
+        # s_c 0.015 L, below VALID_SC, where it is not tried: no settle in 20000 steps, 45 s); the
+        # driver then keeps the first result
+        opts = dict(self._options, remesh=False, focus_mesh=(span, fine))
+        opts["max_steps"] = min(self.max_steps, FOCUS_MAX_STEPS)
+        eq = PressTwin(self.whisker, self.plate, N, **opts)._settled(delta)
+        note = (
+            f"contact-adaptive remesh (contact at {sc / self._L:.3f} L after {steps} steps: {fine} equal "
+            f"segments over 0..{span:g} L)"
+        )
+        return replace(eq, message=f"{eq.message}; {note}")
 
     def equilibrium(self, ok: bool = True, msg: str = "settled", steps: int = 0) -> Equilibrium:
         """The current state as an :class:`Equilibrium` (SI)."""
@@ -541,6 +628,13 @@ class PressTwin:
         return regime, tuple(contacts), b_total if regime == "line" else 0.0
 
 
+def _clamp_contact(eq: Equilibrium) -> float:
+    """Arc length (m) of a single body contact of ``eq``, ``inf`` for any other contact state."""
+    if not eq.success or eq.contact != "body" or len(eq.contacts) != 1:
+        return math.inf
+    return float(eq.contacts[0].s)
+
+
 def press(whisker, plate, delta: float, segments: int = 40, **kwargs) -> Equilibrium:
     """Press ``whisker`` with ``plate`` by ``delta`` in MuJoCo and return the settled equilibrium.
 
@@ -580,6 +674,4 @@ def loading_path(whisker, plate, deltas, segments: int = 40, **kwargs) -> list[E
 
 
 def _with_event(eq: Equilibrium, ev) -> Equilibrium:
-    from dataclasses import replace
-
     return replace(eq, events=tuple(eq.events) + (ev,))
