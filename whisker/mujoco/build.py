@@ -248,7 +248,7 @@ def design(
         others as ``taper_mesh`` / ``base_mesh`` over the rest
         (:func:`~whisker.mujoco._geometry.focus_lengths`); the press driver's
         contact-adaptive remesh of body contacts near the clamp
-        (:data:`whisker.mujoco.press.FOCUS_BELOW`).  Needs ``grading`` 1.
+        (:data:`whisker.mujoco.press.FOCUS_BELOW`, 0.15 L).  Needs ``grading`` 1.
     """
     backend = check_backend(backend)
     N = check_segments(segments)

@@ -69,18 +69,19 @@ SHELL_ARC_POINTS = 16
 CABLE_ARC_POINTS = 16
 
 #: Contact-adaptive remesh (curved / tapered whiskers, both backends): a settled body contact at
-#: ``VALID_SC * L <= s_c < FOCUS_BELOW[backend] * L`` is pressed again from rest on a mesh with the
-#: fraction ``FOCUS_FINE`` of the segments equal over ``[0, FOCUS_SPAN * s_c]``
+#: ``VALID_SC * L <= s_c < FOCUS_BELOW * L`` is pressed again from rest on a mesh with the fraction
+#: ``FOCUS_FINE`` of the segments equal over ``[0, FOCUS_SPAN * s_c]``
 #: (:func:`~whisker.mujoco._geometry.focus_lengths`).  The force of such a contact goes as
-#: ``s_c^-3`` and its discretisation error as ``(h / s_c)^2``; rat C2, N = 40, alpha 1, delta
-#: 0.18 / 0.185 / 0.19 L (s_c 0.045 / 0.032 / 0.019 L), flex: 4.8 / 8.8 / 4.2 % on the
-#: base-refined mesh; span 2 s_c with 10 / 15 / 20 fine segments: 1.32 / 0.72 / -, 1.06 / 0.24 /
-#: 0.03, 0.10 / 1.45 / 1.67 %; span 3 s_c: 2.96 / 1.05 / 0.28 % at 0.185 L.  The trigger per
-#: backend: at delta 0.15 / 0.155 L (s_c 0.112 / 0.102 L) the remesh took the cable from 0.47 /
-#: 1.76 % to 0.27 / 0.34 %, the flex from 0.33 / 0.73 % to 0.81 / 0.82 %.
-FOCUS_BELOW = {"flex": 0.1, "cable": 0.15}
+#: ``s_c^-3`` and its discretisation error as ``(h / s_c)^2``.  Rat C2, N = 40, alpha 1, flex, delta
+#: 0.17 / 0.175 / 0.18 / 0.185 L (s_c 0.068 / 0.057 / 0.045 / 0.032 L): 0.89 / 2.08 / 4.84 / 8.84 % on
+#: the base-refined mesh; span 2 s_c with 15 / 20 fine segments 0.89 / 0.80 / 0.72 / 0.24 % and
+#: 0.54 / 0.53 / 0.51 / 0.03 %; span 2.5 s_c, 20: 0.49 / 0.92 / 0.67 / - %.  Cable, delta 0.155 / 0.17
+#: / 0.18 / 0.185 L: 1.76 / 0.28 / 4.07 / 1.22 % -> (15) 0.37 / 0.57 / 0.56 / 0.81 %, (20) 0.12 /
+#: 0.05 / 0.35 / 0.05 %.  Trigger: with 20, delta 0.13 / 0.14 / 0.15 / 0.155 L (s_c 0.15-0.10 L) gave
+#: 0.22 / 0.08 / 0.35 / 0.50 % on the flex (0.25 / 0.25 / 0.33 / 0.73 % without).
+FOCUS_BELOW = 0.15
 FOCUS_SPAN = 2.0
-FOCUS_FINE = 0.375
+FOCUS_FINE = 0.5
 #: Settling steps allowed to the remeshed press (the others take 180-740 steps on rat C2, N = 40).
 FOCUS_MAX_STEPS = 3000
 
@@ -187,7 +188,7 @@ class PressTwin:
         corrected).
     remesh : bool, default True
         Contact-adaptive remesh of curved or tapered whiskers: a settled body
-        contact at ``VALID_SC * L <= s_c < FOCUS_BELOW[backend] * L`` is pressed
+        contact at ``VALID_SC * L <= s_c < FOCUS_BELOW * L`` is pressed
         again from rest on a mesh refined over ``[0, FOCUS_SPAN * s_c]``
         (:meth:`press`); this twin's own state stays on its mesh (loading paths
         continue from it).
@@ -454,7 +455,7 @@ class PressTwin:
         n0 = self.nsteps
         eq = self._settled(delta)
         sc = _clamp_contact(eq)
-        if self.remesh and VALID_SC * L <= sc < FOCUS_BELOW[self.backend] * L:
+        if self.remesh and VALID_SC * L <= sc < FOCUS_BELOW * L:
             fine = self._focused(delta, sc, self.nsteps - n0)
             if fine.success:
                 eq, sc = fine, _clamp_contact(fine)
