@@ -242,7 +242,9 @@ def design(
         first 0.25 L); default :data:`BASE_MESH` where ``taper_mesh``
         defaults to :data:`TAPER_MESH`, else 1.  It resolves body contacts
         near the base (rat C2, N = 40, alpha 1, delta 0.14-0.17 L: 1.6-3.8 %
-        -> 0.4-0.84 %).
+        -> 0.4-0.84 %).  The cable press driver sets it for tapered whiskers
+        too (with 16 arc points: alpha 1, delta 0.05-0.17 L, max 1.66 % ->
+        0.80 %).
     focus_mesh : (float, int), optional
         ``(focus, fine)``: ``fine`` equal segments over ``[0, focus L]``, the
         others as ``taper_mesh`` / ``base_mesh`` over the rest
