@@ -53,8 +53,10 @@ _PEN_TOL = 1e-8
 #: change, down to ``vel_tol``; settled means |qvel| < ``vel_tol`` with a correction below ``pen_tol``
 #: (rat C2, N = 40, four presses: 234-370 steps -> 121-213, the same figures; each correction had
 #: disturbed a fully settled rod, which then settled again from max |qvel| ~ 20 x the change).
-_FIRST_TOL = 1e-3
-_TOL_GAIN = 1.0
+#: 1e-2 and 3 rather than 1e-3 and 1: (0.5, 0.3 L) 0.216 -> 0.183 s, the other rat presses, light
+#: touches and the straight validation grid at N = 40 the same to the digits shown (flex only).
+_FIRST_TOL = 1e-2
+_TOL_GAIN = 3.0
 
 
 #: Contact spheres per segment on the flex contact shells (curved whiskers).  A flat plate touches
