@@ -643,9 +643,17 @@ def press_batch(
             order = np.argsort(dn, kind="stable")
             act = order[dn[order] >= st.delta0]
             jobs.append((st, idx[act], dn[act]))
-        # the compiled sweep releases the GIL: one angle per thread
-        with ThreadPoolExecutor(max(min(workers, len(jobs)), 1)) as pool:
-            sweeps = list(pool.map(lambda job: _sweep(whisker, job[0], job[2], atol), jobs))
+
+        def run(job):
+            return _sweep(whisker, job[0], job[2], atol)
+
+        nthreads = min(workers, len(jobs))
+        if nthreads <= 1:
+            sweeps = [run(job) for job in jobs]  # no pool for one angle (an environment's step)
+        else:
+            # the compiled sweep releases the GIL: one angle per thread
+            with ThreadPoolExecutor(nthreads) as pool:
+                sweeps = list(pool.map(run, jobs))
         for (st, sel, _), sw in zip(jobs, sweeps, strict=True):
             m0, P, flat = elastica.forces_batch(sw.z, sw.n_int, sw.has_tip, sw.seg, sw.regime)
             mom[sel] = m0
