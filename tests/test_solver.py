@@ -187,16 +187,17 @@ def test_batch_threads_do_not_change_the_result():
         assert np.array_equal(getattr(one, name), getattr(two, name)), name
 
 
-def test_quintic_hermite_predictor_is_exact_for_quintics():
-    from whisker.elastica import _hermite5
+def test_hermite_landing_predictor_is_exact_for_its_degree():
+    from whisker.elastica import _hermite_at
 
     c = np.array([2.0, -1.0, 3.0, -1.0, 0.5, -2.0])
     f = np.polynomial.Polynomial(c)
-    df = f.deriv()
-    x = (0.1, 0.15, 0.21)
-    args = [v for xk in x for v in (f(xk), df(xk))]
-    for xt in (0.23, 0.3, 0.05):
-        assert _hermite5(*x, *args, xt) == pytest.approx(f(xt), abs=1e-13)
+    x = np.array([0.1, 0.15, 0.21])
+    for m, g in ((3, f), (2, np.polynomial.Polynomial(c[:4]))):  # quintic through 3 points, cubic through 2
+        xs = x[3 - m :]
+        for xt in (0.23, 0.3, 0.05):
+            got = _hermite_at(xs, g(xs), g.deriv()(xs), m, xt, np.zeros(6))
+            assert got == pytest.approx(g(xt), abs=1e-13)
 
 
 def test_batch_at_a_looser_tolerance_keeps_1e6_in_the_wrench():

@@ -1227,21 +1227,22 @@ def _record(outs, straight, k, z, n_int, has_tip, seg, jumped, distal, res, phi1
     out_phi1[k] = phi1
 
 
-@njit(cache=True)
-def _hermite5(x0, x1, x2, f0, d0, f1, d1, f2, d2, xt):
-    """The quintic through ``(x_k, f_k)`` with slopes ``d_k`` (``x0 < x1 < x2``), at ``xt``:
-    Newton's divided differences on the doubled nodes."""
-    X = (x0, x0, x1, x1, x2, x2)
-    Q = np.array([f0, f0, f1, f1, f2, f2])
-    D = (d0, d1, d2)
-    for i in range(5, 0, -1):
-        Q[i] = D[i // 2] if i % 2 == 1 else (Q[i] - Q[i - 1]) / (X[i] - X[i - 1])
-    for k in range(2, 6):
-        for i in range(5, k - 1, -1):
-            Q[i] = (Q[i] - Q[i - 1]) / (X[i] - X[i - k])
-    p = Q[5]
-    for i in range(4, -1, -1):
-        p = p * (xt - X[i]) + Q[i]
+@njit(cache=True, inline="always")
+def _hermite_at(X, F, D, m, xt, Q):
+    """The Hermite interpolant through ``m`` points ``(X[k], F[k])`` with slopes ``D[k]`` (``X``
+    increasing; ``m = 2``: cubic, 3: quintic), at ``xt``: Newton's divided differences on the
+    doubled nodes, in the work array ``Q`` (``2 m``)."""
+    n = 2 * m
+    for i in range(n):
+        Q[i] = F[i // 2]
+    for i in range(n - 1, 0, -1):
+        Q[i] = D[i // 2] if i % 2 == 1 else (Q[i] - Q[i - 1]) / (X[i // 2] - X[i // 2 - 1])
+    for k in range(2, n):
+        for i in range(n - 1, k - 1, -1):
+            Q[i] = (Q[i] - Q[i - 1]) / (X[i // 2] - X[(i - k) // 2])
+    p = Q[n - 1]
+    for i in range(n - 2, -1, -1):
+        p = p * (xt - X[i // 2]) + Q[i]
     return p
 
 
@@ -1387,6 +1388,7 @@ def sweep(
     zpp = np.zeros(MAXZ)
     hprev = 0.0
     have2 = False  # zpp, tpp: the point before zprev, on the same smooth stretch
+    HX, HF, HD, HQ = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(6)  # landing predictor
     adapt_next = True
     while status == OK and itar < ntar:
         nz = nz_of(n_int, has_tip, seg, RIGID)
@@ -1406,8 +1408,8 @@ def sweep(
         h = (lamT - lamA) / t[il] if land else ds
         # second-order predictor: the change of the tangent over the last step gives the curvature
         cq = 0.5 * h * h / hprev if hprev > 0.0 else 0.0
-        # landing after a step on the same smooth stretch (no fold near): cubic Hermite in delta
-        # through the last two points and their tangents, weight-free and O(d delta^4)
+        # landing after a step on the same smooth stretch (no fold near): Hermite in delta through
+        # the last two points and their tangents (cubic, O(d delta^4)), or three (quintic, O(d delta^6))
         dlp = lamA - zprev[il]
         herm = (
             land
@@ -1418,26 +1420,23 @@ def sweep(
             and t[il] > 0.05
             and 0.5 * tprev[il] < t[il] < 2.0 * tprev[il]
         )
-        dl2 = zprev[il] - zpp[il]
-        # with a third point on the stretch: quintic Hermite, O(d delta^6)
-        herm5 = herm and have2 and dl2 > 0.0 and tpp[il] > 0.05 and 0.5 * tpp[il] < t[il] < 2.0 * tpp[il]
-        if herm:
-            u = 1.0 + (lamT - lamA) / dlp
-            u2 = u * u
-            u3 = u2 * u
-            b00 = 2.0 * u3 - 3.0 * u2 + 1.0
-            b10 = (u3 - 2.0 * u2 + u) * dlp / tprev[il]
-            b01 = 3.0 * u2 - 2.0 * u3
-            b11 = (u3 - u2) * dlp / t[il]
+        m3 = (
+            herm
+            and have2
+            and zprev[il] > zpp[il]
+            and tpp[il] > 0.05
+            and 0.5 * tpp[il] < t[il] < 2.0 * tpp[il]
+        )
+        hm = 3 if m3 else 2
+        HX[0], HX[1], HX[2] = (zpp[il], zprev[il], lamA) if m3 else (zprev[il], lamA, 0.0)
         dist = 0.0
         for j in range(nz):
-            if herm5:
-                zP[j] = _hermite5(
-                    zpp[il], zprev[il], lamA, zpp[j], tpp[j] / tpp[il], zprev[j], tprev[j] / tprev[il],
-                    z[j], t[j] / t[il], lamT,
-                )  # fmt: skip
-            elif herm:
-                zP[j] = b00 * zprev[j] + b10 * tprev[j] + b01 * z[j] + b11 * t[j]
+            if herm:
+                if m3:
+                    HF[0], HD[0] = zpp[j], tpp[j] / tpp[il]
+                HF[hm - 2], HD[hm - 2] = zprev[j], tprev[j] / tprev[il]
+                HF[hm - 1], HD[hm - 1] = z[j], t[j] / t[il]
+                zP[j] = _hermite_at(HX, HF, HD, hm, lamT, HQ)
             else:
                 zP[j] = z[j] + h * t[j] + cq * (t[j] - tprev[j])
             dist = max(dist, wt[j] * abs(zP[j] - zAd[j]))

@@ -506,8 +506,7 @@ def press(
         return closed_form.press_straight(whisker, plate, delta, n=n_points)
     st = _start(whisker, plate, atol)
     d = delta / whisker.length
-    if not 0.0 <= d < st.reach:
-        _validate_deltas(np.array([d]), st.reach, whisker.length, plate.angle)
+    _validate_deltas(np.array([d]), st.reach, whisker.length, plate.angle)
     if d < st.delta0:
         return _none_equilibrium(whisker, delta, n_points)
     sw = _sweep(whisker, st, np.array([d]), atol)
