@@ -42,6 +42,8 @@ import math
 import mujoco
 import numpy as np
 
+from .readout import numbered_geoms
+
 #: Armature and damping factors of the recipe (DESIGN.md §6): armature = A k dt², damping = C k dt.
 ARMATURE_FACTOR = 25.0
 DAMPING_FACTOR = 10.0
@@ -360,16 +362,9 @@ def contact_geoms(model, name: str, bodies) -> tuple[np.ndarray, np.ndarray]:
         g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{name}V{v}")
         if g < 0:
             raise ValueError(f"cable {name!r} has no contact geom {name}V{v}")
-        ids.append(g)
-        elems.append(v + 1)
-        j = 1
-        while True:
-            g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{name}A{v}_{j}")
-            if g < 0:
-                break
-            ids.append(g)
-            elems.append(v + 1)
-            j += 1
+        arc = numbered_geoms(model, f"{name}A{v}_", 1)
+        ids += [g, *arc]
+        elems += [v + 1] * (1 + len(arc))
     return np.array(ids, dtype=int), np.array(elems, dtype=int)
 
 

@@ -252,17 +252,15 @@ def discretize(
     """
     N = check_segments(segments)
     L = whisker.length
-    if focus_mesh is not None:
-        if abs(check_grading(grading) - 1.0) > 1e-12:
-            raise ValueError("focus_mesh and grading != 1 cannot be combined")
-        lens = focus_lengths(whisker, N, focus_mesh[0], focus_mesh[1], taper_mesh, base_mesh)
-    elif taper_mesh or base_mesh != 1.0:
-        if abs(check_grading(grading) - 1.0) > 1e-12:
-            which = "taper_mesh" if taper_mesh else "base_mesh"
-            raise ValueError(f"{which} and grading != 1 cannot be combined")
-        lens = taper_lengths(whisker, N, taper_mesh, base_mesh)
-    else:
+    mesh = "focus_mesh" if focus_mesh is not None else "taper_mesh" if taper_mesh else "base_mesh"
+    if focus_mesh is None and not taper_mesh and base_mesh == 1.0:
         lens = segment_lengths(L, N, grading)
+    elif abs(check_grading(grading) - 1.0) > 1e-12:
+        raise ValueError(f"{mesh} and grading != 1 cannot be combined")
+    elif focus_mesh is not None:
+        lens = focus_lengths(whisker, N, focus_mesh[0], focus_mesh[1], taper_mesh, base_mesh)
+    else:
+        lens = taper_lengths(whisker, N, taper_mesh, base_mesh)
     h = L / N
     rs = rest_shape(whisker)
     s_v = np.r_[0.0, np.cumsum(lens)]

@@ -115,18 +115,13 @@ def shell_bodies_xml(ds, vertex_body) -> tuple[str, str]:
 
 def shell_geoms(model, name: str, segments: int) -> tuple[np.ndarray, np.ndarray]:
     """Ids of the shell spheres of rod ``name`` and their element numbers (``elem - 1`` = segment)."""
-    import mujoco
+    from .readout import numbered_geoms
 
     ids, elems = [], []
     for j in range(segments):
-        k = 0
-        while True:
-            g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{name}S{j}_{k}")
-            if g < 0:
-                break
-            ids.append(g)
-            elems.append(j + 1)
-            k += 1
+        g = numbered_geoms(model, f"{name}S{j}_")
+        ids += g
+        elems += [j + 1] * len(g)
     return np.array(ids, dtype=int), np.array(elems, dtype=int)
 
 

@@ -412,16 +412,13 @@ class PressTwin:
         cs = self._plate_contacts()
         if self.backend == "cable" or not len(self.handles.geoms):
             return min(min([c.dist for c in cs], default=0.0), 0.0)
-        if not cs:
+        ids = sorted({c.geom for c in cs})
+        if not ids:
             return self.offset
         from ._shell import rod_points
 
         verts = self.handles.points(self.data)[1:, :2]
-        gid = {int(g): e for g, e in zip(self.handles.geoms, self.handles.geom_elem, strict=True)}
-        ids = sorted(set(self._contact_geom_ids()) & gid.keys())
-        if not ids:
-            return self.offset
-        pts = rod_points(self.model, ids, [gid[g] for g in ids], verts)
+        pts = rod_points(self.model, ids, [self.handles.elem_of[g] for g in ids], verts)
         u = self.ds.units
         p0 = (self._origin[0] - np.array([self.delta * self._L, 0.0])) / u.length
         d = self._origin[1]
@@ -429,15 +426,6 @@ class PressTwin:
         # face moves by it (toward the rod if < 0)
         gap = float(np.min(d @ p0 - pts @ d))
         return self.offset + gap
-
-    def _contact_geom_ids(self) -> list[int]:
-        out = []
-        for i in range(self.data.ncon):
-            c = self.data.contact[i]
-            g1, g2 = int(c.geom[0]), int(c.geom[1])
-            if self.plate_geom in (g1, g2):
-                out.append(g2 if g1 == self.plate_geom else g1)
-        return out
 
     # ------------------------------------------------------------------ results
     def press(self, delta: float) -> Equilibrium:

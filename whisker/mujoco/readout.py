@@ -29,13 +29,23 @@ import numpy as np
 
 @dataclass
 class ContactSample:
-    """One MuJoCo contact on the rod: world point, world force on the rod, distance, element id."""
+    """One MuJoCo contact on the rod: world point, world force on the rod, distance, element id,
+    the other geom and the rod's own geom (-1 for a flex edge)."""
 
     pos: np.ndarray
     force: np.ndarray
     dist: float
     elem: int
     other_geom: int
+    geom: int
+
+
+def numbered_geoms(model, prefix: str, start: int = 0) -> list[int]:
+    """Ids of the geoms named ``{prefix}{start}``, ``{prefix}{start + 1}``, ... up to the first missing."""
+    ids = []
+    while (g := mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{prefix}{start + len(ids)}")) >= 0:
+        ids.append(g)
+    return ids
 
 
 class RodHandles:
@@ -69,20 +79,20 @@ class RodHandles:
             from ._shell import shell_geoms
 
             self.geoms, self.geom_elem = shell_geoms(model, name, n - 2)
-            self._elem_of = dict(zip(self.geoms.tolist(), self.geom_elem.tolist(), strict=True))
         else:
             from ._cable import cable_bodies, contact_geoms
 
             self.flex = -1
             self.bodies = cable_bodies(model, name)
             self.geoms, self.geom_elem = contact_geoms(model, name, self.bodies)
-            self._elem_of = dict(zip(self.geoms.tolist(), self.geom_elem.tolist(), strict=True))
             last = int(self.bodies[-1])
             self.last_length = 2.0 * float(model.geom_size[model.body_geomadr[last], 1])
             # one mass point per body, at its origin (the stub is welded to the base)
             self.vert_body = self.bodies
             self.moving = np.ones(len(self.bodies), dtype=bool)
             self.moving[0] = False
+        #: element number of each colliding geom of the rod (none for a flex whose edges collide)
+        self.elem_of = dict(zip(self.geoms.tolist(), self.geom_elem.tolist(), strict=True))
 
     def points(self, data) -> np.ndarray:
         """World positions of the clamp stub's start and of the vertices ``s = 0 .. L``, shape (N + 2, 3)."""
@@ -103,27 +113,27 @@ class RodHandles:
         f6 = np.zeros(6)
         for i in range(data.ncon):
             c = data.contact[i]
-            if self.backend == "flex" and not self._elem_of:
+            if self.backend == "flex" and not self.elem_of:
                 if c.flex[1] == self.flex and c.flex[0] != self.flex:
-                    sign, elem, other = 1.0, int(c.elem[1]), int(c.geom[0])
+                    sign, elem, other, own = 1.0, int(c.elem[1]), int(c.geom[0]), -1
                 elif c.flex[0] == self.flex and c.flex[1] != self.flex:
-                    sign, elem, other = -1.0, int(c.elem[0]), int(c.geom[1])
+                    sign, elem, other, own = -1.0, int(c.elem[0]), int(c.geom[1]), -1
                 else:
                     continue
             else:
                 g1, g2 = int(c.geom[0]), int(c.geom[1])
-                in1, in2 = g1 in self._elem_of, g2 in self._elem_of
+                in1, in2 = g1 in self.elem_of, g2 in self.elem_of
                 if in2 and not in1:
-                    sign, elem, other = 1.0, self._elem_of[g2], g1
+                    sign, elem, other, own = 1.0, self.elem_of[g2], g1, g2
                 elif in1 and not in2:
-                    sign, elem, other = -1.0, self._elem_of[g1], g2
+                    sign, elem, other, own = -1.0, self.elem_of[g1], g2, g1
                 else:
                     continue
             if c.efc_address < 0:
                 continue
             mujoco.mj_contactForce(model, data, i, f6)
             fw = np.asarray(c.frame).reshape(3, 3).T @ f6[:3]
-            out.append(ContactSample(np.array(c.pos), sign * fw, float(c.dist), elem, other))
+            out.append(ContactSample(np.array(c.pos), sign * fw, float(c.dist), elem, other, own))
         return out
 
     def base_frame(self, data) -> tuple[np.ndarray, np.ndarray]:
