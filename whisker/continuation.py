@@ -588,13 +588,13 @@ class KernelProblem:
         if not ok:
             self._last_u = None
             raise ContinuationError("shooting failed")
-        # d = 1 - x(1) and its exact gradient: the sensitivities dx(1)/dz_j are Y[3 + j] at the tip
+        # d = 1 - x(1) and its exact gradient: the sensitivities dx(1)/dz_j are Y[NB + j] at the tip
         # (rigid loading: the plate offset does not move the rod, so its column is zero)
         ns = self.nz if self.mode == elastica.DEAD else self.nz - 1
         self._dval = 1.0 - diag[elastica.D_X1]
         self._dgrad[:] = 0.0
         if self.has_tip:
-            self._dgrad[:ns] = -Y[3 : 3 + ns]
+            self._dgrad[:ns] = -Y[elastica.NB : elastica.NB + ns]
         self._last_u = np.array(u, float)
         nu = self.nz - 1
         return R[:nu].copy(), J[:nu, : self.nz].copy()

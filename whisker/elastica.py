@@ -15,8 +15,10 @@ Why this shape: every contact force is parallel to ``n``, so the internal
 moment needs no integration.  Between contacts
 ``m(s) = C - P tau . r(s)`` with ``tau = (sin a, cos a)``, ``P`` the sum of
 the forces beyond ``s`` and ``C`` piecewise constant (it drops by
-``p_i tau . r(s_i)`` at contact ``i``).  The shooting state is ``(x, y, phi)``
-with its sensitivities to ``z``, integrated by an 8th-order Runge-Kutta
+``p_i tau . r(s_i)`` at contact ``i``).  The shooting state is
+``(x, y, cos phi, sin phi, phi)`` (the tangent carried as unknowns, so the
+stages need no trigonometry) with the sensitivities of ``(x, y, cos phi,
+sin phi)`` to ``z``, integrated by an 8th-order Runge-Kutta
 (DOP853 coefficients) whose steps are chosen by its embedded error estimate
 on the first Newton iteration and then frozen, so the residual stays a smooth
 function of ``z``.
@@ -32,7 +34,8 @@ contact where the tip turns parallel to the plate), each located by an
 augmented Newton solve.  Requested values are reached from a quintic Hermite
 predictor in ``delta`` (the last three points and their tangents); a corrector
 whose quadratic convergence predicts success checks its last iterate without
-sensitivities.  The sweep releases the GIL, so independent sweeps (one per
+sensitivities (on a landing's first update, by the Newton constant measured on
+the landing before).  The sweep releases the GIL, so independent sweeps (one per
 plate angle in :func:`whisker.solve.press_batch`) run in parallel threads.
 """
 
@@ -50,6 +53,7 @@ _B = np.ascontiguousarray(_dop.B[:_NS])
 _CN = np.ascontiguousarray(_dop.C[:_NS])
 _E3 = np.ascontiguousarray(_dop.E3)
 _E5 = np.ascontiguousarray(_dop.E5)
+NB = 5  # base state: x, y, cos phi, sin phi, phi
 MAXST = 400  # steps per segment; the mesh array stores the count in its last column
 
 _FM = {"contract", "arcp", "reassoc"}  # fast math without assuming finite values
@@ -66,7 +70,9 @@ NDIAG = D_GPP + MAXI
 
 EPS_TIP = 2e-3  # where a body contact emerging from the tip is first placed (units of L)
 PEN_TOL = 1e-10  # penetration tolerance (units of L)
-XTOL = 1e-10  # a corrector checks without sensitivities once its next update is predicted below this
+# the landing predictor interpolates in delta where the path's unit tangent has at least this
+# delta component (it is small where the force grows fast near the reach, but positive short of a fold)
+HERMITE_MIN_SLOPE = 0.002
 LINE_TOL = 1e-9  # a distal span within this of the plate lies on it
 
 # sweep status codes
@@ -173,13 +179,14 @@ def _hermite_d(tab, col, sig):
 
 
 @njit(cache=True)
-def _flat_moment(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, sig):
+def _flat_moment(geo, sig):
     """``F = EI k0`` and its first two derivatives at ``sig``.
 
     Where the rod lies flat on the plate its curvature is zero, so its bending
     moment is ``-F``; the shear there is ``sign * F'`` and the pressure
     ``-sign * F''`` (``sign = tau . t``).
     """
+    rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, rt = geo
     if uni:
         r, r1, r2 = 1.0, 0.0, 0.0
     elif lin:
@@ -201,39 +208,46 @@ def _flat_moment(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, sig):
 def _rk_step(PR, PK, h, Y, n, nz, Cm, P, dCm, dP, tx, ty, K):
     """One DOP853 step of size ``h``; ``PR``/``PK`` hold ``1/rho**4`` and ``k0`` at the stages.
 
-    The right-hand side is ``x' = cos phi``, ``y' = sin phi``,
-    ``phi' = k0 + (Cm - P tau . r) / rho**4``, with its linearisation for the sensitivity
-    columns.  Each stage computes the base state ``(x, y, phi)`` first: only it feeds the next
-    stage (through ``sin``/``cos``), so a stage's sensitivities overlap the next stage's chain
-    (~10 % faster than one loop over all columns)."""
+    The state is ``(x, y, c, s, phi)`` with ``(c, s) = (cos phi, sin phi)`` carried as unknowns
+    (no trigonometry in the stages): ``x' = c``, ``y' = s``, ``c' = -s kappa``, ``s' = c kappa``,
+    ``phi' = kappa`` with ``kappa = k0 + (Cm - P tau . r) / rho**4``.  Each sensitivity column holds
+    ``(x, y, c, s)``'s derivatives (``phi``'s follows from ``c, s``); a stage computes the base
+    state first, as only it feeds the next stage."""
     for i in range(_NS):
         y0 = Y[0]
         y1 = Y[1]
         y2 = Y[2]
+        y3 = Y[3]
         for j in range(i):
             a = h * _A[i, j]
             y0 += a * K[j, 0]
             y1 += a * K[j, 1]
             y2 += a * K[j, 2]
-        c = math.cos(y2)
-        s = math.sin(y2)
+            y3 += a * K[j, 3]
         tr = tx * y0 + ty * y1
         ir4 = PR[i]
-        K[i, 0] = c
-        K[i, 1] = s
-        K[i, 2] = PK[i] + (Cm - P * tr) * ir4
+        kap = PK[i] + (Cm - P * tr) * ir4
+        K[i, 0] = y2
+        K[i, 1] = y3
+        K[i, 2] = -y3 * kap
+        K[i, 3] = y2 * kap
+        K[i, 4] = kap
         for m in range(nz):
-            sx = Y[3 + m]
-            sy = Y[3 + nz + m]
-            sp = Y[3 + 2 * nz + m]
+            sx = Y[NB + m]
+            sy = Y[NB + nz + m]
+            sc = Y[NB + 2 * nz + m]
+            ss = Y[NB + 3 * nz + m]
             for j in range(i):
                 a = h * _A[i, j]
-                sx += a * K[j, 3 + m]
-                sy += a * K[j, 3 + nz + m]
-                sp += a * K[j, 3 + 2 * nz + m]
-            K[i, 3 + m] = -s * sp
-            K[i, 3 + nz + m] = c * sp
-            K[i, 3 + 2 * nz + m] = (dCm[m] - dP[m] * tr - P * (tx * sx + ty * sy)) * ir4
+                sx += a * K[j, NB + m]
+                sy += a * K[j, NB + nz + m]
+                sc += a * K[j, NB + 2 * nz + m]
+                ss += a * K[j, NB + 3 * nz + m]
+            dk = (dCm[m] - dP[m] * tr - P * (tx * sx + ty * sy)) * ir4
+            K[i, NB + m] = sc
+            K[i, NB + nz + m] = ss
+            K[i, NB + 2 * nz + m] = -ss * kap - y3 * dk
+            K[i, NB + 3 * nz + m] = sc * kap + y2 * dk
     for i in range(_NS):
         bh = h * _B[i]
         if bh != 0.0:
@@ -340,7 +354,7 @@ def _integrate(
         rec[0, 0] = sa
         rec[0, 1] = Y[0]
         rec[0, 2] = Y[1]
-        rec[0, 3] = Y[2]
+        rec[0, 3] = Y[4]
         ir4, k0 = _profiles(q, lnq, uni, kcon, icon, lin, tab, sa)
         rec[0, 4] = k0 + (Cm - P * (tx * Y[0] + ty * Y[1])) * ir4
         nrec = 1
@@ -350,7 +364,7 @@ def _integrate(
             mesh[jseg, MAXST] = 0.0
         return True, nrec
     g_prev = nx * Y[0] + ny * Y[1] - c
-    d_prev = nx * math.cos(Y[2]) + ny * math.sin(Y[2])
+    d_prev = nx * Y[2] + ny * Y[3]
     f = 0.0
     k = 0
     nst = int(mesh[jseg, MAXST]) if not adapt else MAXST - 1
@@ -380,14 +394,12 @@ def _integrate(
         if adapt:
             # DOP853 error estimate on the base state (one extra stage, base only)
             ir4, k0 = _profiles(q, lnq, uni, kcon, icon, lin, tab, s1) if not (uni and icon) else (1.0, kcon)
-            cph = math.cos(Y[2])
-            sph = math.sin(Y[2])
-            K[_NS, 0] = cph
-            K[_NS, 1] = sph
-            K[_NS, 2] = k0 + (Cm - P * (tx * Y[0] + ty * Y[1])) * ir4
+            K[_NS, 0] = Y[2]
+            K[_NS, 1] = Y[3]
+            K[_NS, 4] = k0 + (Cm - P * (tx * Y[0] + ty * Y[1])) * ir4
             e5 = 0.0
             e3 = 0.0
-            for i in range(3):
+            for i in (0, 1, 4):  # x, y, phi
                 a5 = 0.0
                 a3 = 0.0
                 for j in range(_NS + 1):
@@ -414,7 +426,7 @@ def _integrate(
             mesh[jseg, k + 1] = f1
         k += 1
         g1 = nx * Y[0] + ny * Y[1] - c
-        d1 = nx * math.cos(Y[2]) + ny * math.sin(Y[2])
+        d1 = nx * Y[2] + ny * Y[3]
         end_free = free_b or not last
         if end_free and g1 < diag[D_GMIN]:
             diag[D_GMIN] = g1
@@ -433,7 +445,7 @@ def _integrate(
             rec[nrec, 0] = s1
             rec[nrec, 1] = Y[0]
             rec[nrec, 2] = Y[1]
-            rec[nrec, 3] = Y[2]
+            rec[nrec, 3] = Y[4]
             ir4, k0 = _profiles(q, lnq, uni, kcon, icon, lin, tab, s1)
             rec[nrec, 4] = k0 + (Cm - P * (tx * Y[0] + ty * Y[1])) * ir4  # curvature, for interpolation
             nrec += 1
@@ -448,6 +460,84 @@ def _integrate(
         mesh[jseg, 0] = 0.0
         mesh[jseg, MAXST] = k
     return True, nrec
+
+
+@njit(cache=True, inline="always")
+def _quintic(t, h, v0, d0, a0, v1, d1, a1):
+    """Quintic Hermite interpolant on ``[0, 1]`` (in units of the interval ``h``) from values,
+    first and second derivatives at both ends."""
+    t2 = t * t
+    t3 = t2 * t
+    u = 1.0 - t
+    u3 = u * u * u
+    h0 = u3 * (1.0 + 3.0 * t + 6.0 * t2)
+    h1 = u3 * t * (1.0 + 3.0 * t)
+    h2 = 0.5 * u3 * t2
+    g0 = t3 * (10.0 - 15.0 * t + 6.0 * t2)
+    g1 = t3 * u * (-4.0 + 3.0 * t)
+    g2 = 0.5 * t3 * u * u
+    return h0 * v0 + h * h1 * d0 + h * h * h2 * a0 + g0 * v1 + h * g1 * d1 + h * h * g2 * a1
+
+
+@njit(cache=True)
+def _free_span(rt, Y, sc, nx, ny, c, diag):
+    """The free span beyond the last contact, without integration: it carries no moment, so it
+    is the rest shape turned rigidly to meet the state ``Y`` at ``sc``.
+
+    ``rt`` tabulates the rest shape at uniform nodes (columns ``x, y, cos phi, sin phi, phi, k0,
+    k0'``, exact there).  The rest state at ``sc`` comes from quintic Hermite interpolation; the
+    gap to the plate is checked at every node beyond ``sc`` and between nodes by the cubic
+    through the node gaps and slopes, as :func:`_integrate` does between its steps.  Sets the gap
+    diagnostics and leaves the tip state in ``Y``.
+    """
+    nt = rt.shape[0] - 1
+    h = 1.0 / nt
+    u = min(max(sc, 0.0), 1.0) * nt
+    j = min(int(u), nt - 1)
+    t = u - j
+    c0, s0, k0, q0 = rt[j, 2], rt[j, 3], rt[j, 5], rt[j, 6]
+    c1, s1, k1, q1 = rt[j + 1, 2], rt[j + 1, 3], rt[j + 1, 5], rt[j + 1, 6]
+    xr = _quintic(t, h, rt[j, 0], c0, -s0 * k0, rt[j + 1, 0], c1, -s1 * k1)
+    yr = _quintic(t, h, rt[j, 1], s0, c0 * k0, rt[j + 1, 1], s1, c1 * k1)
+    pr = _quintic(t, h, rt[j, 4], k0, q0, rt[j + 1, 4], k1, q1)
+    cr = math.cos(pr)
+    sr = math.sin(pr)
+    # rotation from the rest frame to the state's, and the plate normal in the rest frame
+    cth = Y[2] * cr + Y[3] * sr
+    sth = Y[3] * cr - Y[2] * sr
+    ux = cth * nx + sth * ny
+    uy = -sth * nx + cth * ny
+    g_prev = nx * Y[0] + ny * Y[1] - c
+    d_prev = nx * Y[2] + ny * Y[3]
+    base = g_prev - (ux * xr + uy * yr)
+    s_prev = sc
+    for k in range(j + 1, nt + 1):
+        s1n = k * h
+        if s1n <= sc:
+            continue
+        g1 = base + ux * rt[k, 0] + uy * rt[k, 1]
+        d1 = ux * rt[k, 2] + uy * rt[k, 3]
+        hh = s1n - s_prev
+        if g1 < diag[D_GMIN]:
+            diag[D_GMIN] = g1
+            diag[D_SGMIN] = s1n
+        if min(g_prev, g1) - 0.5 * hh * (abs(d_prev) + abs(d1)) < diag[D_GMIN]:
+            v, tm = _hermite_min(g_prev, d_prev, g1, d1, hh)
+            if v < diag[D_GMIN]:
+                diag[D_GMIN] = v
+                diag[D_SGMIN] = s_prev + tm * hh
+        if abs(g1) > diag[D_DISTAL]:
+            diag[D_DISTAL] = abs(g1)
+        g_prev = g1
+        d_prev = d1
+        s_prev = s1n
+    dx = rt[nt, 0] - xr
+    dy = rt[nt, 1] - yr
+    Y[0] += cth * dx - sth * dy
+    Y[1] += sth * dx + cth * dy
+    Y[4] += rt[nt, 4] - pr
+    Y[2] = cth * rt[nt, 2] - sth * rt[nt, 3]
+    Y[3] = sth * rt[nt, 2] + cth * rt[nt, 3]
 
 
 @njit(cache=True)
@@ -476,24 +566,24 @@ def _flat_segment(
     ``D_P2``, ``D_QMIN``; all >= 0 when admissible), and returns ``(s2, C,
     P, nrec)`` for the span beyond, where ``C = -EI k0(s2) + P tau . r(s2)``.
     """
-    rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab = geo
+    rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, rt = geo
     s2 = z[i_s2]
     sg = 1.0 if tx * cp + ty * sp >= 0.0 else -1.0  # direction of the rod along the plate
-    F, F1, F2 = _flat_moment(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, si)
+    F, F1, F2 = _flat_moment(geo, si)
     # moment continuity where the rod meets the plate: m(si-) = -EI k0(si), i.e. zero curvature
     R[r_seg] = Cm - P * tr + F
     for j in range(ns):
-        J[r_seg, j] = dCm[j] - dP[j] * tr - P * (tx * Y[3 + j] + ty * Y[3 + ns + j])
+        J[r_seg, j] = dCm[j] - dP[j] * tr - P * (tx * Y[NB + j] + ty * Y[NB + ns + j])
     for j in range(ns, nz):
         J[r_seg, j] = dCm[j] - dP[j] * tr
     J[r_seg, s_off + i] += -P * (tx * cp + ty * sp) + F1
-    G, G1, G2 = _flat_moment(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, s2)
+    G, G1, G2 = _flat_moment(geo, s2)
     pa = P - z[1 + i]  # force beyond the segment
     diag[D_P1] = P - sg * F1
     diag[D_P2] = sg * G1 - pa
     qmin = min(-sg * F2, -sg * G2)
     for k in range(1, 8):
-        _f, _f1, f2 = _flat_moment(rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, si + (s2 - si) * k / 8.0)
+        _f, _f1, f2 = _flat_moment(geo, si + (s2 - si) * k / 8.0)
         qmin = min(qmin, -sg * f2)
     diag[D_QMIN] = qmin
     # along the plate to s2 (phi unchanged): the end point r2 moves with si (through r(si) and
@@ -504,25 +594,27 @@ def _flat_segment(
     tr2 = tx * Y[0] + ty * Y[1]
     dP[1 + i] -= 1.0
     if ns > 0:
-        Y[3 + s_off + i] += cp - sg * tx
-        Y[3 + ns + s_off + i] += sp - sg * ty
-        Y[3 + 2 * ns + s_off + i] += kap
+        Y[NB + s_off + i] += cp - sg * tx
+        Y[NB + ns + s_off + i] += sp - sg * ty
+        Y[NB + 2 * ns + s_off + i] -= sp * kap  # phi moves by kap
+        Y[NB + 3 * ns + s_off + i] += cp * kap
     for j in range(ns):
-        dCm[j] = dP[j] * tr2 + pa * (tx * Y[3 + j] + ty * Y[3 + ns + j])
+        dCm[j] = dP[j] * tr2 + pa * (tx * Y[NB + j] + ty * Y[NB + ns + j])
     for j in range(ns, nz):
         dCm[j] = dP[j] * tr2
     if ns > 0:
         # moving s2 moves r2 along the plate (C changes by pa * sign - F'(s2)), and the span beyond
         # starts later: its initial state shifts by d r2/ds2 - t = sign tau - t (zero at a solution)
         dCm[i_s2] = pa * sg - G1
-        Y[3 + i_s2] = sg * tx - cp
-        Y[3 + ns + i_s2] = sg * ty - sp
-        Y[3 + 2 * ns + i_s2] = 0.0
+        Y[NB + i_s2] = sg * tx - cp
+        Y[NB + ns + i_s2] = sg * ty - sp
+        Y[NB + 2 * ns + i_s2] = 0.0
+        Y[NB + 3 * ns + i_s2] = 0.0
     if rec.shape[0] > 0:
         rec[nrec, 0] = s2
         rec[nrec, 1] = Y[0]
         rec[nrec, 2] = Y[1]
-        rec[nrec, 3] = Y[2]
+        rec[nrec, 3] = Y[4]
         rec[nrec, 4] = 0.0
         nrec += 1
     return s2, -G + pa * tr2, pa, nrec
@@ -568,7 +660,7 @@ def shoot(
     contact arc lengths are not ordered in ``(0, 1)`` or the integration
     failed; ``rec`` (rows > 0) records the shape at the nodes.
     """
-    rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab = geo
+    rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, rt = geo
     nz = nz_of(n_int, has_tip, seg, mode)
     tip_unknown = has_tip and mode == RIGID
     s_off = 1 + n_int + (1 if tip_unknown else 0)
@@ -600,8 +692,9 @@ def shoot(
     diag[D_QMIN] = 1e300
     # rigid loading: delta moves the plate, not the rod, so its sensitivity column is zero
     ns = (nz - 1 if mode == RIGID else nz) if sens else 0
-    for k in range(3 + 3 * ns):
+    for k in range(NB + 4 * ns):
         Y[k] = 0.0
+    Y[2] = 1.0  # cos phi at the clamp
     dCm = np.zeros(nz)
     dP = np.zeros(nz)
     Cm = z[0]
@@ -621,7 +714,7 @@ def shoot(
     diag[D_SGMIN] = -1.0
     diag[D_DISTAL] = -1.0
     diag[D_TIPFREE] = 0.0
-    n = 3 + 3 * ns
+    n = NB + 4 * ns
     for i in range(nz - 1):
         J[i, nz - 1] = 0.0
     nrec = 0
@@ -636,7 +729,7 @@ def shoot(
     for i in range(n_int):
         si = z[s_off + i]
         first = red and i == 0
-        n_i, ns_i = (9, 2) if first else (n, ns)
+        n_i, ns_i = (NB + 8, 2) if first else (n, ns)
         dC_i, dP_i = (dC2, dP2) if first else (dCm, dP)
         ok, nrec = _integrate(
             q,
@@ -676,17 +769,18 @@ def shoot(
         if not ok:
             return False, nrec
         if first:
-            # Y[3 + k], Y[5 + k], Y[7 + k]: x, y, phi sensitivities to Cm (k = 0) and P (k = 1)
-            uxc, uxp, uyc, uyp, upc, upp = Y[3], Y[4], Y[5], Y[6], Y[7], Y[8]
+            # Y[NB + 2 r + k]: x, y, c, s (r = 0..3) sensitivities to Cm (k = 0) and P (k = 1)
+            uxc, uxp, uyc, uyp = Y[NB], Y[NB + 1], Y[NB + 2], Y[NB + 3]
+            ucc, ucp, usc, usp = Y[NB + 4], Y[NB + 5], Y[NB + 6], Y[NB + 7]
             for j in range(ns):
-                Y[3 + j] = dCm[j] * uxc + dP[j] * uxp
-                Y[3 + ns + j] = dCm[j] * uyc + dP[j] * uyp
-                Y[3 + 2 * ns + j] = dCm[j] * upc + dP[j] * upp
+                Y[NB + j] = dCm[j] * uxc + dP[j] * uxp
+                Y[NB + ns + j] = dCm[j] * uyc + dP[j] * uyp
+                Y[NB + 2 * ns + j] = dCm[j] * ucc + dP[j] * ucp
+                Y[NB + 3 * ns + j] = dCm[j] * usc + dP[j] * usp
         x = Y[0]
         y = Y[1]
-        ph = Y[2]
-        cp = math.cos(ph)
-        sp = math.sin(ph)
+        cp = Y[2]
+        sp = Y[3]
         px[i] = x
         py[i] = y
         ir4, k0 = _profiles(q, lnq, uni, kcon, icon, lin, tab, si)
@@ -696,8 +790,8 @@ def shoot(
         R[2 + 2 * i] = nx * cp + ny * sp
         dgp = -nx * sp + ny * cp
         for j in range(ns):
-            J[1 + 2 * i, j] = nx * Y[3 + j] + ny * Y[3 + ns + j]
-            J[2 + 2 * i, j] = dgp * Y[3 + 2 * ns + j]
+            J[1 + 2 * i, j] = nx * Y[NB + j] + ny * Y[NB + ns + j]
+            J[2 + 2 * i, j] = nx * Y[NB + 2 * ns + j] + ny * Y[NB + 3 * ns + j]
         J[1 + 2 * i, s_off + i] += nx * cp + ny * sp
         J[2 + 2 * i, s_off + i] += dgp * kap
         if mode == RIGID:
@@ -713,7 +807,7 @@ def shoot(
             continue
         # the contact force leaves the resultant
         for j in range(ns):
-            dCm[j] -= pi_ * (tx * Y[3 + j] + ty * Y[3 + ns + j])
+            dCm[j] -= pi_ * (tx * Y[NB + j] + ty * Y[NB + ns + j])
         dCm[1 + i] -= tr
         dCm[s_off + i] -= pi_ * (tx * cp + ty * sp)
         Cm -= pi_ * tr
@@ -763,7 +857,7 @@ def shoot(
         tr = tx * x + ty * y
         ptip = z[1 + n_int] if mode == RIGID else z[ilam]
         for j in range(ns):
-            dCm[j] -= ptip * (tx * Y[3 + j] + ty * Y[3 + ns + j])
+            dCm[j] -= ptip * (tx * Y[NB + j] + ty * Y[NB + ns + j])
         if mode == RIGID:
             dCm[1 + n_int] -= tr
         else:
@@ -772,15 +866,21 @@ def shoot(
         if mode == RIGID:
             R[1 + 2 * n_int] = nx * x + ny * y - c
             for j in range(ns):
-                J[1 + 2 * n_int, j] = nx * Y[3 + j] + ny * Y[3 + ns + j]
+                J[1 + 2 * n_int, j] = nx * Y[NB + j] + ny * Y[NB + ns + j]
             J[1 + 2 * n_int, ilam] -= ca
-        diag[D_GPTIP] = nx * math.cos(Y[2]) + ny * math.sin(Y[2])
+        diag[D_GPTIP] = nx * Y[2] + ny * Y[3]
     # moment balance about the base
     R[0] = Cm
     for j in range(nz):
         J[0, j] = dCm[j]
-    if not has_tip:
-        # free distal span: rest curvature plus the (vanishing) residual moment
+    if not has_tip and rec.shape[0] == 0 and sprev <= 1.0:
+        _free_span(rt, Y, sprev, nx, ny, c, diag)
+        diag[D_TIPFREE] = 1.0
+        if sprev >= 1.0 - 1e-14:
+            diag[D_DISTAL] = -1.0  # no distal span
+    elif not has_tip:
+        # free distal span, recorded (or beyond the tip, where an event is being resolved): rest
+        # curvature plus the (vanishing) residual moment
         dz0 = np.zeros(0)
         ok, nrec = _integrate(
             q,
@@ -793,7 +893,7 @@ def shoot(
             sprev,
             1.0,
             Y,
-            3,
+            NB,
             0,
             Cm,
             0.0,
@@ -822,7 +922,7 @@ def shoot(
         diag[D_TIPFREE] = 1.0
         if sprev >= 1.0 - 1e-14:
             diag[D_DISTAL] = -1.0  # no distal span
-    diag[D_PHI1] = Y[2]
+    diag[D_PHI1] = Y[4]
     diag[D_X1] = Y[0]
     diag[D_Y1] = Y[1]
     return True, nrec
@@ -870,7 +970,7 @@ def _lu_solve(A, b, n):
 # ----------------------------------------------------------------------------- Newton
 @njit(cache=True)
 def _work():
-    n = 3 + 3 * MAXZ
+    n = NB + 4 * MAXZ
     return (
         np.zeros((_NS + 1, n)),  # K (stages, plus the error-estimate stage)
         np.zeros(n),  # Ys
@@ -990,20 +1090,23 @@ def _newton_step(W, nz, e, ex):
 
 
 @njit(cache=True)
-def _correct(geo, ca, sa, c0, n_int, has_tip, seg, z, e, e0, atol, tol, maxit, W, adapt, zP, wt, devmax, sgn):
+def _correct(
+    geo, ca, sa, c0, n_int, has_tip, seg, z, e, e0, atol, tol, maxit, W, adapt, zP, wt, devmax, sgn, cn
+):
     """The corrector of a continuation step: :func:`newton` (rigid loading) from the predictor
     ``zP`` (= ``z`` on entry), abandoned as soon as an iterate strays more than ``devmax`` (norm
     weighted by ``wt``) from ``zP``, or stalls, or the determinant of the first Newton matrix
     ``[J(zP); e]`` has not the sign ``sgn``: with ``e`` along the last tangent (or ``delta``, which
     grows along it) that is the sign :func:`tangent` would give at the predictor, so the step would
-    cross a fold or a bifurcation.  Returns ``(converged, iterations, residual, deviation)``: the
-    largest deviation of an iterate (0 after a sign change, unless too large anyway), which sizes
-    the retried step."""
+    cross a fold or a bifurcation.  ``cn`` (> 0) estimates the Newton constant for the first
+    update (see below), ``-1`` if none.  Returns ``(converged, iterations, residual, deviation,
+    constant)``: the largest deviation of an iterate (0 after a sign change, unless too large
+    anyway), which sizes the retried step, and the Newton constant measured here (``-1`` if none)."""
     b = W[6]
+    cm = -1.0
     nz = nz_of(n_int, has_tip, seg, RIGID)
     res = 1e300
     dev = 0.0
-    bprev = 0.0
     light = False
     for it in range(maxit + 1):
         rprev = res
@@ -1011,34 +1114,35 @@ def _correct(geo, ca, sa, c0, n_int, has_tip, seg, z, e, e0, atol, tol, maxit, W
             geo, ca, sa, c0, RIGID, n_int, has_tip, seg, z, e, e0, W, adapt and it == 0, atol, not light
         )
         if not ok:
-            return False, it, 1e300, dev
+            return False, it, 1e300, dev, cm
         if res <= tol:
-            return True, it, res, dev
+            return True, it, res, dev, cm
         if light:
             # the predicted convergence did not come: the Jacobian here after all
             ok, res, ex = _residual(geo, ca, sa, c0, RIGID, n_int, has_tip, seg, z, e, e0, W, False, atol)
             if not ok:
-                return False, it, 1e300, dev
+                return False, it, 1e300, dev, cm
         if it == maxit or (it >= 3 and res > 0.5 * rprev):
             break
         ok, sg = _newton_step(W, nz, e, ex)
         if not ok:
-            return False, it, res, dev
-        bn = 0.0
+            return False, it, res, dev, cm
         for j in range(nz):
             z[j] += b[j]
             dev = max(dev, wt[j] * abs(z[j] - zP[j]))
-            bn = max(bn, wt[j] * abs(b[j]))
         if it == 0 and sgn != 0.0 and sg != sgn:
-            return False, 1, res, dev if dev > devmax else 0.0
+            return False, 1, res, (dev if dev > devmax else 0.0), cm
         if dev > devmax:
-            return False, it + 1, res, dev
-        # quadratic convergence leaves an error of about bn**3 / bprev**2 after this update: if
-        # that is negligible, the next pass only checks the residual (no sensitivities, ~half the
-        # cost); the Jacobian kept is the one of the last iterate, as good for the tangent
-        light = it >= 1 and bn * bn * bn <= XTOL * bprev * bprev
-        bprev = bn
-    return False, maxit, res, dev
+            return False, it + 1, res, dev, cm
+        # quadratic convergence leaves a residual of about C res**2 after this update (C = res /
+        # rprev**2, measured where res stands clear of the roundoff floor, or on the first update the
+        # caller's estimate cn): if that is below tol/2, the next pass only checks the residual (no
+        # sensitivities); the Jacobian kept is the last iterate's, as good for the tangent
+        if it >= 1 and res >= 0.1 * tol:
+            cm = res / max(rprev * rprev, 1e-300)
+        cq = cm if it >= 1 else cn
+        light = cq > 0.0 and cq * res * res <= 0.5 * tol
+    return False, maxit, res, dev, cm
 
 
 @njit(cache=True)
@@ -1324,7 +1428,7 @@ def sweep(
     """
     W = _work()
     K, Ys, Y, R, J, A, b, diag, px, py, mesh, rec = W
-    rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab = geo
+    rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, rt = geo
     straight = icon and kcon == 0.0
     outs = (out_z, out_nint, out_tip, out_seg, out_status, out_jumped, out_regime, out_res, out_phi1)
     ntar = targets.shape[0]
@@ -1390,6 +1494,7 @@ def sweep(
     have2 = False  # zpp, tpp: the point before zprev, on the same smooth stretch
     HX, HF, HD, HQ = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(6)  # landing predictor
     adapt_next = True
+    cN = -1.0  # Newton constant C (residual after an update ~ C residual**2) from the last landing
     while status == OK and itar < ntar:
         nz = nz_of(n_int, has_tip, seg, RIGID)
         il = nz - 1
@@ -1416,15 +1521,15 @@ def sweep(
             and hprev > 0.0
             and dlp > 0.0
             and lamT - lamA <= 2.0 * dlp
-            and tprev[il] > 0.05
-            and t[il] > 0.05
+            and tprev[il] > HERMITE_MIN_SLOPE
+            and t[il] > HERMITE_MIN_SLOPE
             and 0.5 * tprev[il] < t[il] < 2.0 * tprev[il]
         )
         m3 = (
             herm
             and have2
             and zprev[il] > zpp[il]
-            and tpp[il] > 0.05
+            and tpp[il] > HERMITE_MIN_SLOPE
             and 0.5 * tpp[il] < t[il] < 2.0 * tpp[il]
         )
         hm = 3 if m3 else 2
@@ -1466,7 +1571,7 @@ def sweep(
         # a result carries no tensile force at all: a negative one, however small, is a loss event
         pf_tol = 0.0 if land else ev_tol
         devlim = 0.3 * abs(h) + 1e-9
-        ok, it, resB, devB = _correct(
+        ok, it, resB, devB, cmB = _correct(
             geo,
             ca,
             sa,
@@ -1486,7 +1591,11 @@ def sweep(
             wt,
             1.5 * devlim,
             sgnA,
+            cN if land else -1.0,
         )
+        if land and cmB > 0.0:
+            # the Newton constant, with a margin, for the next landing's first update
+            cN = 2.0 * cmB
         nnewt += it + 1
         if ok and adapt:
             _copy(zB, zAd, MAXZ)
@@ -1553,6 +1662,7 @@ def sweep(
         kind = 0
         idx = -1
         frac = 2.0
+        spread = False
         for i in range(n_int):
             if i != seg and psB[i] < -pf_tol:
                 f = psA[i] / (psA[i] - psB[i])
@@ -1561,6 +1671,7 @@ def sweep(
             # a point contact whose curvature turns into the plate spreads into a flat segment
             # (not the last one of a free distal span: its moment is zero, it cannot carry one)
             if i != seg and (has_tip or i < n_int - 1) and diagB[D_GPP + i] < -ev_tol:
+                spread = True
                 gA = max(diagA[D_GPP + i], 0.0)
                 f = gA / (gA - diagB[D_GPP + i])
                 if f < frac:
@@ -1609,6 +1720,12 @@ def sweep(
                     idx = i
                     gA = max(diagA[D_GPP + i], 0.0)
                     frac = gA / (gA - gB)
+        if kind == EV_ADD and spread and h > 1e-6:
+            # a contact spreading and a penetration in the same step: the interpolation cannot
+            # order them (next to a contact the least gap starts from zero, so a penetration is
+            # placed at the step's start), and the penetration may be the spreading itself
+            ds = 0.5 * h
+            continue
         if kind == EV_ADD:
             for i in range(n_int):
                 near = abs(sgB - ssB[i]) < 1e-2 or (i == seg and abs(sgB - s2B) < 1e-2)
@@ -1949,10 +2066,11 @@ def forces_batch(Z, n_int, has_tip, seg, regime):
 
 @njit(cache=True)
 def _rest(geo, nout):
-    rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab = geo
-    K = np.zeros((_NS + 1, 3))
-    Ys = np.zeros(3)
-    Y = np.zeros(3)
+    rc, kc, ed, q, lnq, uni, kcon, icon, lin, tab, rt = geo
+    K = np.zeros((_NS + 1, NB))
+    Ys = np.zeros(NB)
+    Y = np.zeros(NB)
+    Y[2] = 1.0
     diag = np.zeros(NDIAG)
     diag[D_GMIN] = 1e300
     rec = np.zeros((MAXST + 2, 5))
@@ -1969,7 +2087,7 @@ def _rest(geo, nout):
         0.0,
         1.0,
         Y,
-        3,
+        NB,
         0,
         0.0,
         0.0,
@@ -2025,7 +2143,21 @@ def _build_geo(tables) -> tuple:
         np.max(np.abs(k0[:, 1:])) < 1e-15 * max(1.0, np.max(np.abs(k0[:, 0])))
         and np.ptp(k0[:, 0]) < 1e-15 * max(1.0, np.max(np.abs(k0[:, 0])))
     )
-    return (rho, k0, ed, float(tables.q), lnq, bool(tables.uniform), float(k0[0, 0]), isconst, lin, tab)
+    geo = (rho, k0, ed, float(tables.q), lnq, bool(tables.uniform), float(k0[0, 0]), isconst, lin, tab)
+    return geo + (_rest_table(geo + (np.zeros((2, 7)),), tab),)
+
+
+REST_NODES = 128  # uniform nodes of the rest-shape table (gap checked between them by a cubic)
+
+
+def _rest_table(geo, tab) -> np.ndarray:
+    """The rest shape at ``REST_NODES + 1`` uniform nodes: ``x, y, cos phi, sin phi, phi, k0, k0'``
+    (the RK8 rest integration at atol 1e-13 with steps <= 1/256, resampled by cubic Hermite; ``k0``
+    and ``k0'`` from the profile table the integration uses)."""
+    out = resample_nodes(_rest(geo, 256), REST_NODES + 1)
+    k = np.array([_hermite_d(tab, 2, s)[:2] for s in out[:, 0]])
+    phi = out[:, 3]
+    return np.ascontiguousarray(np.column_stack([out[:, 1], out[:, 2], np.cos(phi), np.sin(phi), phi, k]))
 
 
 def _hermite_table(rho, k0, ed, tol=1e-14):

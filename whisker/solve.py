@@ -324,8 +324,8 @@ def _segment_moment(geo, s1, s2, r1, sign, p1, p2) -> float:
     k0``) along ``tau . r(s) = r1 + (s - s1) sign``; integrated by parts, so it
     checks the solver's moment bookkeeping independently.
     """
-    F_1, dF_1, _ = elastica._flat_moment(*geo, s1)
-    F_2, dF_2, _ = elastica._flat_moment(*geo, s2)
+    F_1, dF_1, _ = elastica._flat_moment(geo, s1)
+    F_2, dF_2, _ = elastica._flat_moment(geo, s2)
     b = s2 - s1
     q_total = sign * (dF_1 - dF_2)
     m_q = q_total * r1 - b * dF_2 + F_2 - F_1
