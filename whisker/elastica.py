@@ -255,6 +255,58 @@ def _rk_step(PR, PK, h, Y, n, nz, Cm, P, dCm, dP, tx, ty, K):
                 Y[k] += bh * K[i, k]
 
 
+@njit(cache=True, fastmath=_FM, inline="always")
+def _rk_step2(PR, PK, h, Y, n, Cm, P, dCm, dP, tx, ty, K):
+    """:func:`_rk_step` for exactly two sensitivity columns (the span from the clamp to the first
+    contact, and a lone tip contact): every component accumulated in one pass over the stages,
+    in registers (~1.35x the general loop)."""
+    dC0 = dCm[0]
+    dC1 = dCm[1]
+    dP0 = dP[0]
+    dP1 = dP[1]
+    for i in range(_NS):
+        y0, y1, y2, y3 = Y[0], Y[1], Y[2], Y[3]
+        x0, x1, v0, v1 = Y[NB], Y[NB + 1], Y[NB + 2], Y[NB + 3]  # x and y sensitivities
+        c0, c1, s0, s1 = Y[NB + 4], Y[NB + 5], Y[NB + 6], Y[NB + 7]  # cos and sin sensitivities
+        for j in range(i):
+            a = h * _A[i, j]
+            y0 += a * K[j, 0]
+            y1 += a * K[j, 1]
+            y2 += a * K[j, 2]
+            y3 += a * K[j, 3]
+            x0 += a * K[j, NB]
+            x1 += a * K[j, NB + 1]
+            v0 += a * K[j, NB + 2]
+            v1 += a * K[j, NB + 3]
+            c0 += a * K[j, NB + 4]
+            c1 += a * K[j, NB + 5]
+            s0 += a * K[j, NB + 6]
+            s1 += a * K[j, NB + 7]
+        tr = tx * y0 + ty * y1
+        ir4 = PR[i]
+        kap = PK[i] + (Cm - P * tr) * ir4
+        K[i, 0] = y2
+        K[i, 1] = y3
+        K[i, 2] = -y3 * kap
+        K[i, 3] = y2 * kap
+        K[i, 4] = kap
+        dk0 = (dC0 - dP0 * tr - P * (tx * x0 + ty * v0)) * ir4
+        dk1 = (dC1 - dP1 * tr - P * (tx * x1 + ty * v1)) * ir4
+        K[i, NB] = c0
+        K[i, NB + 1] = c1
+        K[i, NB + 2] = s0
+        K[i, NB + 3] = s1
+        K[i, NB + 4] = -s0 * kap - y3 * dk0
+        K[i, NB + 5] = -s1 * kap - y3 * dk1
+        K[i, NB + 6] = c0 * kap + y2 * dk0
+        K[i, NB + 7] = c1 * kap + y2 * dk1
+    for i in range(_NS):
+        bh = h * _B[i]
+        if bh != 0.0:
+            for k in range(n):
+                Y[k] += bh * K[i, k]
+
+
 @njit(cache=True, inline="always")
 def _root8(x):
     """``x ** (1/8)`` by three square roots (the step controller's exponent; pow costs more)."""
@@ -390,7 +442,10 @@ def _integrate(
             for i in range(n):
                 Ys[i] = Y[i]
         _stage_profiles(q, lnq, uni, kcon, icon, lin, tab, s0, hh, PR, PK)
-        _rk_step(PR, PK, hh, Y, n, nz, Cm, P, dCm, dP, tx, ty, K)
+        if nz == 2:
+            _rk_step2(PR, PK, hh, Y, n, Cm, P, dCm, dP, tx, ty, K)
+        else:
+            _rk_step(PR, PK, hh, Y, n, nz, Cm, P, dCm, dP, tx, ty, K)
         if adapt:
             # DOP853 error estimate on the base state (one extra stage, base only)
             ir4, k0 = _profiles(q, lnq, uni, kcon, icon, lin, tab, s1) if not (uni and icon) else (1.0, kcon)
