@@ -2169,6 +2169,50 @@ def _rest(geo, nout):
     return rec[:nrec].copy()
 
 
+@njit(cache=True)
+def rest_contact(sig, x, y, phi, tab, ca, sa):
+    """Where a plate of normal ``(-ca, sa)`` first touches the rest shape ``(sig, x, y, phi)``
+    (increasing ``sig``): returns ``(i, s, c)``, the node of least ``n . r``, the touching arc
+    length and ``n . r`` there.  An interior minimum is refined to the tangent point
+    ``n . t = 0`` by Newton on ``phi`` (linear between nodes; ``k0`` from the profile table
+    ``tab`` sets the slope only), and ``n . r`` there comes from the cubic Hermite interpolant
+    with the exact slopes ``(cos phi, sin phi)``."""
+    m = sig.shape[0]
+    i = 0
+    gmin = -ca * x[0] + sa * y[0]
+    for k in range(1, m):
+        g = -ca * x[k] + sa * y[k]
+        if g < gmin:
+            gmin = g
+            i = k
+    s_star = sig[i]
+    if i == 0 or i == m - 1:
+        return i, s_star, gmin
+    k0 = _hermite_tab(tab, 2, s_star)
+    for _ in range(30):
+        ph = np.interp(s_star, sig, phi)
+        gp = -ca * math.cos(ph) + sa * math.sin(ph)
+        gpp = (ca * math.sin(ph) + sa * math.cos(ph)) * k0
+        if gpp <= 0.0:
+            break
+        ds = -gp / gpp
+        s_star = min(max(s_star + ds, sig[i - 1]), sig[i + 1])
+        if abs(ds) < 1e-15:
+            break
+    j = min(max(np.searchsorted(sig, s_star, side="right") - 1, 0), m - 2)
+    h = sig[j + 1] - sig[j]
+    t = (s_star - sig[j]) / h
+    t2 = t * t
+    t3 = t2 * t
+    b0 = 2.0 * t3 - 3.0 * t2 + 1.0
+    b1 = (t3 - 2.0 * t2 + t) * h
+    b2 = 3.0 * t2 - 2.0 * t3
+    b3 = (t3 - t2) * h
+    xs = b0 * x[j] + b1 * math.cos(phi[j]) + b2 * x[j + 1] + b3 * math.cos(phi[j + 1])
+    ys = b0 * y[j] + b1 * math.sin(phi[j]) + b2 * y[j + 1] + b3 * math.sin(phi[j + 1])
+    return i, s_star, -ca * xs + sa * ys
+
+
 _GEO_CACHE: dict = {}
 
 

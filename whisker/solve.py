@@ -169,40 +169,13 @@ def _first_buckling_load(whisker: Whisker, atol: float) -> float:
     return float(brentq(d_moment, lo, hi, args=(0.005,), xtol=1e-15, rtol=1e-15))
 
 
-def _hermite_xy(sig, x, y, phi, s):
-    """Position on a tabulated curve at ``s`` by cubic Hermite interpolation (slopes from ``phi``)."""
-    return (
-        float(elastica.hermite_eval(sig, x, np.cos(phi), s)),
-        float(elastica.hermite_eval(sig, y, np.sin(phi), s)),
-    )
-
-
 def _start(whisker: Whisker, plate: Plate, atol: float) -> _Start:
     """First contact of the plate with the undeformed whisker, and the start of the branch."""
     a = plate.angle
     ca, sa = math.cos(a), math.sin(a)
     sig, x, y, phi = _rest(whisker)
-    g = -ca * x + sa * y
-    i = int(np.argmin(g))
-    s_star = float(sig[i])
-    if 0 < i < len(sig) - 1:
-        # refine the tangent point: n . t(sigma) = 0 by Newton on the rest shape
-        k0 = whisker.kappa0(np.array([s_star * whisker.length]))[0] * whisker.length
-        for _ in range(30):
-            ph = np.interp(s_star, sig, phi)
-            gp = -ca * math.cos(ph) + sa * math.sin(ph)
-            gpp = (ca * math.sin(ph) + sa * math.cos(ph)) * k0
-            if gpp <= 0:
-                break
-            ds = -gp / gpp
-            s_star = min(max(s_star + ds, sig[i - 1]), sig[i + 1])
-            if abs(ds) < 1e-15:
-                break
-    if i in (0, len(sig) - 1):
-        c_rest = float(g[i])
-    else:
-        xs, ys = _hermite_xy(sig, x, y, phi, s_star)
-        c_rest = -ca * xs + sa * ys
+    tab = elastica.geo_of(whisker.tables)[9]  # the profile table (its k0 sets the Newton slope)
+    i, s_star, c_rest = elastica.rest_contact(sig, x, y, phi, tab, ca, sa)
     gap = plate.gap / whisker.length
     c0 = c_rest - gap
     delta0 = gap / ca
@@ -242,6 +215,9 @@ def _validate_deltas(deltas: np.ndarray, reach: float, length: float, angle: flo
             f"delta must be < {reach * length:.6g} m at angle {angle:.6g} rad (the plate reaches the base "
             f"there), got {float(np.max(deltas)) * length:.6g}"
         )
+
+
+_SWEEP_ROWS = ("z", "n_int", "has_tip", "seg", "status", "jumped", "regime", "residual", "tip_angle")
 
 
 @dataclass
@@ -653,17 +629,18 @@ def press_batch(
             # the compiled sweep releases the GIL: one angle per thread
             with ThreadPoolExecutor(nthreads) as pool:
                 sweeps = list(pool.map(run, jobs))
-        for (st, sel, _), sw in zip(jobs, sweeps, strict=True):
-            m0, P, flat = elastica.forces_batch(sw.z, sw.n_int, sw.has_tip, sw.seg, sw.regime)
-            mom[sel] = m0
-            bl[sel] = flat * L
-            fx[sel], fy[sel] = -st.ca * P, st.sa * P
-            reg[sel] = sw.regime
-            tip[sel] = sw.tip_angle
-            good = (sw.status == elastica.OK) & (sw.residual <= 10 * newton_tolerance(atol))
-            ok[sel] = good
-            status[sel] = sw.status
-            jumped[sel] = sw.jumped
+        if jobs:
+            # all sweeps' rows at once (a loop of small numpy calls per angle cost ~2 ms per batch)
+            sel = np.concatenate([job[1] for job in jobs])
+            cat = {k: np.concatenate([getattr(sw, k) for sw in sweeps]) for k in _SWEEP_ROWS}
+            m0, P, flat = elastica.forces_batch(*(cat[k] for k in ("z", "n_int", "has_tip", "seg", "regime")))
+            nrow = [len(job[1]) for job in jobs]
+            ca = np.repeat([job[0].ca for job in jobs], nrow)
+            sa = np.repeat([job[0].sa for job in jobs], nrow)
+            good = (cat["status"] == elastica.OK) & (cat["residual"] <= 10 * newton_tolerance(atol))
+            mom[sel], bl[sel], fx[sel], fy[sel] = m0, flat * L, -ca * P, sa * P
+            reg[sel], tip[sel], ok[sel] = cat["regime"], cat["tip_angle"], good
+            status[sel], jumped[sel] = cat["status"], cat["jumped"]
             bad = sel[~good]
             fx[bad] = fy[bad] = mom[bad] = tip[bad] = np.nan
     Fs, Ms = whisker.force_scale, whisker.moment_scale
