@@ -214,3 +214,58 @@ def test_batch_at_a_looser_tolerance_keeps_1e6_in_the_wrench():
     F = np.hypot(ref.base_force[..., 0], ref.base_force[..., 1])
     assert np.max(np.abs(r.base_force - ref.base_force).max(-1) / F) < 1e-6
     assert np.max(np.abs(r.base_moment - ref.base_moment) / (F * w.length)) < 1e-6
+
+
+def test_two_column_rk_step_matches_the_general_step():
+    """The RK8 step specialised to two sensitivity columns is the general step, to roundoff."""
+    from whisker.elastica import _NS, NB, _rk_step, _rk_step2
+
+    rng = np.random.default_rng(3)
+    n = NB + 8
+    Y0 = rng.normal(size=n)
+    Y0[2:4] /= np.hypot(*Y0[2:4])
+    PR, PK = rng.uniform(1.0, 50.0, _NS), rng.normal(size=_NS)
+    dCm, dP = np.array([1.0, -0.3]), np.array([0.2, 1.0])
+    out = []
+    for general in (True, False):
+        Y, K = Y0.copy(), np.zeros((_NS + 1, n))
+        if general:
+            _rk_step(PR, PK, 0.07, Y, n, 2, 0.4, 1.3, dCm, dP, 0.6, 0.8, K)
+        else:
+            _rk_step2(PR, PK, 0.07, Y, n, 0.4, 1.3, dCm, dP, 0.6, 0.8, K)
+        out.append(Y)
+    assert np.max(np.abs(out[0] - out[1])) <= 1e-14 * np.max(np.abs(out[0]))
+
+
+@pytest.mark.parametrize("name", ["C2", "A1"])
+def test_free_span_is_the_rest_shape_turned_rigidly(name):
+    """Beyond the last contact the rod carries no moment: the tabulated free span (gap minimum, its
+    place, the tip state) equals the rest shape turned and moved to meet the state at the contact,
+    sampled densely (1e-9 L in the gap, 1e-10 in the tip position and angle)."""
+    from whisker.elastica import D_DISTAL, D_GMIN, D_SGMIN, NB, NDIAG, _free_span, geo_of, rest_shape_nd
+
+    w = Whisker.rat(name)
+    rt = geo_of(w.tables)[10]
+    sig, x, y, phi = rest_shape_nd(w.tables, 20001)
+    for sc, th, a in ((0.4, 0.3, 0.2), (0.83, -0.5, -0.7), (0.97, 0.1, 1.2)):
+        k = int(round(sc * 20000))
+        sc = sig[k]
+        ct, st = math.cos(th), math.sin(th)
+        rx = ct * (x - x[k]) - st * (y - y[k]) + 0.1  # the rest shape turned by th, moved to (0.1, -0.05)
+        ry = st * (x - x[k]) + ct * (y - y[k]) - 0.05
+        nx, ny = -math.cos(a), math.sin(a)
+        c = nx * rx[k] + ny * ry[k]  # the plate through the contact
+        Y = np.zeros(NB)
+        Y[:] = rx[k], ry[k], math.cos(phi[k] + th), math.sin(phi[k] + th), phi[k] + th
+        diag = np.zeros(NDIAG)
+        diag[D_GMIN], diag[D_DISTAL] = 1e300, -1.0
+        _free_span(rt, Y, sc, nx, ny, c, diag)
+        g = nx * rx[k:] + ny * ry[k:] - c
+        j = int(np.argmin(g))
+        assert abs(diag[D_GMIN] - g[j]) <= 1e-9
+        if g[j] < -1e-6:
+            assert abs(diag[D_SGMIN] - sig[k + j]) <= 1e-3
+        assert abs(diag[D_DISTAL] - np.max(np.abs(g))) <= 1e-9
+        assert abs(Y[0] - rx[-1]) <= 1e-10 and abs(Y[1] - ry[-1]) <= 1e-10
+        assert abs(Y[4] - (phi[-1] + th)) <= 1e-10
+        assert abs(Y[2] - math.cos(Y[4])) <= 1e-10 and abs(Y[3] - math.sin(Y[4])) <= 1e-10
