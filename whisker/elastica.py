@@ -205,6 +205,31 @@ def _flat_moment(geo, sig):
 
 # ----------------------------------------------------------------------------- integration
 @njit(cache=True, fastmath=_FM, inline="always")
+def _stage_base(PR, PK, i, y0, y1, y2, y3, Cm, P, tx, ty, K):
+    """The base state's derivatives at stage ``i`` (state ``y0..y3``) into ``K[i]``; returns
+    ``(tau . r, 1/rho**4, kappa)`` for the sensitivities."""
+    tr = tx * y0 + ty * y1
+    ir4 = PR[i]
+    kap = PK[i] + (Cm - P * tr) * ir4
+    K[i, 0] = y2
+    K[i, 1] = y3
+    K[i, 2] = -y3 * kap
+    K[i, 3] = y2 * kap
+    K[i, 4] = kap
+    return tr, ir4, kap
+
+
+@njit(cache=True, fastmath=_FM, inline="always")
+def _rk_combine(h, Y, n, K):
+    """The step's update of ``Y`` from the stage derivatives in ``K``."""
+    for i in range(_NS):
+        bh = h * _B[i]
+        if bh != 0.0:
+            for k in range(n):
+                Y[k] += bh * K[i, k]
+
+
+@njit(cache=True, fastmath=_FM, inline="always")
 def _rk_step(PR, PK, h, Y, n, nz, Cm, P, dCm, dP, tx, ty, K):
     """One DOP853 step of size ``h``; ``PR``/``PK`` hold ``1/rho**4`` and ``k0`` at the stages.
 
@@ -224,14 +249,7 @@ def _rk_step(PR, PK, h, Y, n, nz, Cm, P, dCm, dP, tx, ty, K):
             y1 += a * K[j, 1]
             y2 += a * K[j, 2]
             y3 += a * K[j, 3]
-        tr = tx * y0 + ty * y1
-        ir4 = PR[i]
-        kap = PK[i] + (Cm - P * tr) * ir4
-        K[i, 0] = y2
-        K[i, 1] = y3
-        K[i, 2] = -y3 * kap
-        K[i, 3] = y2 * kap
-        K[i, 4] = kap
+        tr, ir4, kap = _stage_base(PR, PK, i, y0, y1, y2, y3, Cm, P, tx, ty, K)
         for m in range(nz):
             sx = Y[NB + m]
             sy = Y[NB + nz + m]
@@ -248,11 +266,7 @@ def _rk_step(PR, PK, h, Y, n, nz, Cm, P, dCm, dP, tx, ty, K):
             K[i, NB + nz + m] = ss
             K[i, NB + 2 * nz + m] = -ss * kap - y3 * dk
             K[i, NB + 3 * nz + m] = sc * kap + y2 * dk
-    for i in range(_NS):
-        bh = h * _B[i]
-        if bh != 0.0:
-            for k in range(n):
-                Y[k] += bh * K[i, k]
+    _rk_combine(h, Y, n, K)
 
 
 @njit(cache=True, fastmath=_FM, inline="always")
@@ -282,14 +296,7 @@ def _rk_step2(PR, PK, h, Y, n, Cm, P, dCm, dP, tx, ty, K):
             c1 += a * K[j, NB + 5]
             s0 += a * K[j, NB + 6]
             s1 += a * K[j, NB + 7]
-        tr = tx * y0 + ty * y1
-        ir4 = PR[i]
-        kap = PK[i] + (Cm - P * tr) * ir4
-        K[i, 0] = y2
-        K[i, 1] = y3
-        K[i, 2] = -y3 * kap
-        K[i, 3] = y2 * kap
-        K[i, 4] = kap
+        tr, ir4, kap = _stage_base(PR, PK, i, y0, y1, y2, y3, Cm, P, tx, ty, K)
         dk0 = (dC0 - dP0 * tr - P * (tx * x0 + ty * v0)) * ir4
         dk1 = (dC1 - dP1 * tr - P * (tx * x1 + ty * v1)) * ir4
         K[i, NB] = c0
@@ -300,11 +307,7 @@ def _rk_step2(PR, PK, h, Y, n, Cm, P, dCm, dP, tx, ty, K):
         K[i, NB + 5] = -s1 * kap - y3 * dk1
         K[i, NB + 6] = c0 * kap + y2 * dk0
         K[i, NB + 7] = c1 * kap + y2 * dk1
-    for i in range(_NS):
-        bh = h * _B[i]
-        if bh != 0.0:
-            for k in range(n):
-                Y[k] += bh * K[i, k]
+    _rk_combine(h, Y, n, K)
 
 
 @njit(cache=True, inline="always")
