@@ -357,6 +357,28 @@ def _hermite_min(g0, d0, g1, d1, h):
     return best, bt
 
 
+@njit(cache=True, inline="always")
+def _track_gap(gmin, sgmin, gmax, g0, d0, g1, d1, s0, s1, count_end, track_max):
+    """Gap diagnostics carried over a step ``[s0, s1]`` with end gaps ``g0, g1`` and slopes ``d0,
+    d1``: the least gap ``gmin`` and where (``sgmin``; the end node if ``count_end``, and between
+    the nodes the cubic Hermite minimum when a cheap bound says it may be lower: the cubic through
+    a contact node is checked too, as penetration starts next to a tip contact), and with
+    ``track_max`` the largest |gap| ``gmax``.  Scalars in and out (an array argument costs its
+    reference counting at every step)."""
+    h = s1 - s0
+    if count_end and g1 < gmin:
+        gmin = g1
+        sgmin = s1
+    if min(g0, g1) - 0.5 * abs(h) * (abs(d0) + abs(d1)) < gmin:
+        v, t = _hermite_min(g0, d0, g1, d1, h)
+        if v < gmin:
+            gmin = v
+            sgmin = s0 + t * h
+    if track_max and abs(g1) > gmax:
+        gmax = abs(g1)
+    return gmin, sgmin, gmax
+
+
 @njit(cache=True)
 def _integrate(
     q,
@@ -485,18 +507,10 @@ def _integrate(
         k += 1
         g1 = nx * Y[0] + ny * Y[1] - c
         d1 = nx * Y[2] + ny * Y[3]
-        end_free = free_b or not last
-        if end_free and g1 < diag[D_GMIN]:
-            diag[D_GMIN] = g1
-            diag[D_SGMIN] = s1
-        # the cubic through a contact node is checked too: penetration starts next to a tip contact
-        if min(g_prev, g1) - 0.5 * abs(hh) * (abs(d_prev) + abs(d1)) < diag[D_GMIN]:
-            v, t = _hermite_min(g_prev, d_prev, g1, d1, hh)
-            if v < diag[D_GMIN]:
-                diag[D_GMIN] = v
-                diag[D_SGMIN] = s0 + t * hh
-        if track_max and abs(g1) > diag[D_DISTAL]:
-            diag[D_DISTAL] = abs(g1)
+        gmin, sgmin, gmax = diag[D_GMIN], diag[D_SGMIN], diag[D_DISTAL]
+        end = free_b or not last
+        gmin, sgmin, gmax = _track_gap(gmin, sgmin, gmax, g_prev, d_prev, g1, d1, s0, s1, end, track_max)
+        diag[D_GMIN], diag[D_SGMIN], diag[D_DISTAL] = gmin, sgmin, gmax
         if rec.shape[0] > 0:
             if nrec >= rec.shape[0]:
                 return False, nrec
@@ -569,26 +583,18 @@ def _free_span(rt, Y, sc, nx, ny, c, diag):
     d_prev = nx * Y[2] + ny * Y[3]
     base = g_prev - (ux * xr + uy * yr)
     s_prev = sc
+    gmin, sgmin, gmax = diag[D_GMIN], diag[D_SGMIN], diag[D_DISTAL]
     for k in range(j + 1, nt + 1):
         s1n = k * h
         if s1n <= sc:
             continue
         g1 = base + ux * rt[k, 0] + uy * rt[k, 1]
         d1 = ux * rt[k, 2] + uy * rt[k, 3]
-        hh = s1n - s_prev
-        if g1 < diag[D_GMIN]:
-            diag[D_GMIN] = g1
-            diag[D_SGMIN] = s1n
-        if min(g_prev, g1) - 0.5 * hh * (abs(d_prev) + abs(d1)) < diag[D_GMIN]:
-            v, tm = _hermite_min(g_prev, d_prev, g1, d1, hh)
-            if v < diag[D_GMIN]:
-                diag[D_GMIN] = v
-                diag[D_SGMIN] = s_prev + tm * hh
-        if abs(g1) > diag[D_DISTAL]:
-            diag[D_DISTAL] = abs(g1)
+        gmin, sgmin, gmax = _track_gap(gmin, sgmin, gmax, g_prev, d_prev, g1, d1, s_prev, s1n, True, True)
         g_prev = g1
         d_prev = d1
         s_prev = s1n
+    diag[D_GMIN], diag[D_SGMIN], diag[D_DISTAL] = gmin, sgmin, gmax
     dx = rt[nt, 0] - xr
     dy = rt[nt, 1] - yr
     Y[0] += cth * dx - sth * dy
@@ -933,9 +939,6 @@ def shoot(
         J[0, j] = dCm[j]
     if not has_tip and rec.shape[0] == 0 and sprev <= 1.0:
         _free_span(rt, Y, sprev, nx, ny, c, diag)
-        diag[D_TIPFREE] = 1.0
-        if sprev >= 1.0 - 1e-14:
-            diag[D_DISTAL] = -1.0  # no distal span
     elif not has_tip:
         # free distal span, recorded (or beyond the tip, where an event is being resolved): rest
         # curvature plus the (vanishing) residual moment
@@ -977,6 +980,7 @@ def shoot(
         )
         if not ok:
             return False, nrec
+    if not has_tip:
         diag[D_TIPFREE] = 1.0
         if sprev >= 1.0 - 1e-14:
             diag[D_DISTAL] = -1.0  # no distal span

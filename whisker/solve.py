@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import os
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -217,9 +217,6 @@ def _validate_deltas(deltas: np.ndarray, reach: float, length: float, angle: flo
         )
 
 
-_SWEEP_ROWS = ("z", "n_int", "has_tip", "seg", "status", "jumped", "regime", "residual", "tip_angle")
-
-
 @dataclass
 class _Sweep:
     z: np.ndarray
@@ -232,6 +229,9 @@ class _Sweep:
     residual: np.ndarray
     tip_angle: np.ndarray
     events: list
+
+
+_SWEEP_ROWS = tuple(f.name for f in fields(_Sweep) if f.name != "events")  # one entry per target
 
 
 def _sweep(whisker: Whisker, st: _Start, d_nd: np.ndarray, atol: float, maxsteps: int = 20000) -> _Sweep:
